@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(lwr_energy_safe VERSION 0.1 LANGUAGES C CXX)
+
+# Energy-safe controller firmware for the KUKA LWR4 (see README.md, shared/DESIGN.md).
+#
+# LWR_PLATFORM selects what is built:
+#   host          x86-64 Linux: firmware, HAL, ODE simulator, all tests and benchmarks
+#   aarch64_linux 64-bit Arm Linux board (toolchain/aarch64-linux-gnu.cmake), tests under qemu-aarch64
+#   cortex_m7     bare-metal Cortex-M7 (toolchain/arm-none-eabi-cortex-m7.cmake), tests under qemu-system-arm
+set(LWR_PLATFORM "host" CACHE STRING "host | aarch64_linux | cortex_m7")
+set_property(CACHE LWR_PLATFORM PROPERTY STRINGS host aarch64_linux cortex_m7)
+option(LWR_SANITIZE "Build everything with ASan + UBSan (host only)" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+set(LWR_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+set(LWR_URDF ${LWR_ROOT}/robot/lwr4.urdf CACHE FILEPATH "The robot description (single source of truth)")
+set(LWR_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python (has matplotlib, cvxopt)")
+
+# Eigen is header-only; cross builds use the host's Debian headers directly.
+set(LWR_EIGEN_INCLUDE_DIR /usr/include/eigen3 CACHE PATH "Eigen 3 headers")
+if(NOT EXISTS ${LWR_EIGEN_INCLUDE_DIR}/Eigen/Core)
+  message(FATAL_ERROR "Eigen not found in ${LWR_EIGEN_INCLUDE_DIR}: apt-get install libeigen3-dev")
+endif()
+
+if(LWR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Flags every firmware translation unit is built with (DESIGN section 2/3).
+add_library(lwr_firmware_flags INTERFACE)
+target_compile_options(lwr_firmware_flags INTERFACE
+  -Wall -Wextra -Wpedantic -Werror -fno-exceptions -fno-rtti)
+
+enable_testing()
+
+add_subdirectory(firmware)
+add_subdirectory(hal)
+if(LWR_PLATFORM STREQUAL "host")
+  add_subdirectory(host_sim)
+endif()
+add_subdirectory(tests)

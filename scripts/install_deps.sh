@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs, from Debian's packages, what the build, the tests and the simulator need.
+# Skips what is already installed; runs apt-get update once when something is missing.
+set -euo pipefail
+PKGS=(
+  build-essential cmake git
+  libeigen3-dev            # firmware linear algebra (header-only)
+  libode-dev               # host simulator physics
+  liborocos-kdl-dev libtinyxml2-dev   # independent dynamics oracle + URDF parsing in tests
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3 python3-numpy python3-matplotlib python3-cvxopt   # report figures, QP oracle
+  coinor-libipopt-dev      # general-purpose solver for the side-by-side benchmark
+  valgrind                 # callgrind instruction counts
+  gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # Cortex-M7
+  g++-aarch64-linux-gnu    # 64-bit Arm Linux board
+  qemu-system-arm qemu-user # emulators for the cross-built tests
+  clang libclang-rt-14-dev # libFuzzer and sanitizers
+)
+missing=()
+for p in "${PKGS[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if ((${#missing[@]})); then
+  echo "install_deps: installing ${missing[*]}"
+  SUDO=""
+  if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "install_deps: all ${#PKGS[@]} packages already installed"
+fi

@@ -1,0 +1,31 @@
+# Tests: one folder per area, tests named after what they test.
+# Host builds use Debian's GoogleTest; cross builds build GoogleTest from /usr/src/googletest
+# (aarch64) or use the tiny on-target harness (cortex_m7).
+if(LWR_PLATFORM STREQUAL "host")
+  find_package(GTest REQUIRED)
+  find_package(benchmark QUIET)
+elseif(LWR_PLATFORM STREQUAL "aarch64_linux")
+  if(NOT TARGET gtest)
+    set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+    set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+    add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+  endif()
+  if(NOT TARGET GTest::gtest_main)
+    add_library(GTest::gtest ALIAS gtest)
+    add_library(GTest::gtest_main ALIAS gtest_main)
+  endif()
+endif()
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/lwr_test_helpers.cmake)
+
+add_test(NAME robot_params_match_urdf
+  COMMAND ${LWR_PYTHON} ${LWR_ROOT}/tools/gen_robot_params.py ${LWR_URDF}
+          ${LWR_ROOT}/firmware/include/lwr/model/robot_params.hpp --check)
+set_tests_properties(robot_params_match_urdf PROPERTIES LABELS "model")
+
+file(GLOB _lwr_test_areas LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(_area IN LISTS _lwr_test_areas)
+  if(IS_DIRECTORY ${_area} AND EXISTS ${_area}/CMakeLists.txt)
+    add_subdirectory(${_area})
+  endif()
+endforeach()
