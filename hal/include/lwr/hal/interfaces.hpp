@@ -23,7 +23,6 @@ enum class LifecycleState : std::uint8_t { kUnconfigured, kInactive, kActive, kF
 // Everything the controller talks to through one object per platform.
 class RobotHardware {
  public:
-  virtual ~RobotHardware() = default;
   [[nodiscard]] virtual HalStatus configure() = 0;   // unconfigured -> inactive
   [[nodiscard]] virtual HalStatus activate() = 0;    // inactive -> active (torques accepted)
   [[nodiscard]] virtual HalStatus deactivate() = 0;  // active -> inactive (brake / hold)
@@ -32,15 +31,22 @@ class RobotHardware {
   [[nodiscard]] virtual HalStatus readJointState(JointStateMsg& out) = 0;
   [[nodiscard]] virtual HalStatus readObstacle(ObstacleMsg& out) = 0;
   [[nodiscard]] virtual HalStatus writeTorque(const TorqueCommandMsg& cmd) = 0;
+
+ protected:
+  // Protected, non-virtual: backends are never deleted through the interface, and the
+  // bare-metal image must not need operator delete (no heap).
+  ~RobotHardware() = default;
 };
 
 // Periodic tick source (1 kHz). waitNextTick() blocks (or spins) until the next
 // absolute deadline and reports how many deadlines were missed since the last call.
 class TickSource {
  public:
-  virtual ~TickSource() = default;
   [[nodiscard]] virtual HalStatus waitNextTick(std::uint32_t& missed_ticks) = 0;
   [[nodiscard]] virtual double nowSeconds() const = 0;
+
+ protected:
+  ~TickSource() = default;
 };
 
 }  // namespace lwr::hal
