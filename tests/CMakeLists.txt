@@ -23,7 +23,12 @@ add_test(NAME robot_params_match_urdf
           ${LWR_ROOT}/firmware/include/lwr/model/robot_params.hpp --check)
 set_tests_properties(robot_params_match_urdf PROPERTIES LABELS "model")
 
-file(GLOB _lwr_test_areas LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+if(LWR_PLATFORM STREQUAL "cortex_m7")
+  # Bare metal: no GoogleTest; only the on-target images of tests/targets.
+  set(_lwr_test_areas ${CMAKE_CURRENT_SOURCE_DIR}/targets)
+else()
+  file(GLOB _lwr_test_areas LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+endif()
 foreach(_area IN LISTS _lwr_test_areas)
   if(IS_DIRECTORY ${_area} AND EXISTS ${_area}/CMakeLists.txt)
     add_subdirectory(${_area})

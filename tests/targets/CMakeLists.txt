@@ -1,0 +1,53 @@
+# On-target test programs (the control boards, DESIGN section 4).
+#
+# lwr_add_target_test(NAME name SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s] [ARGS ...]
+#                     [M7_ONLY])
+#   cortex_m7: a bare-metal image linked with the board package, run by CTest through
+#              toolchain/qemu-cortex-m7.sh (CMAKE_CROSSCOMPILING_EMULATOR);
+#   elsewhere: an ordinary executable using the same harness (stdio output), unless M7_ONLY.
+set(LWR_TARGET_TEST_IMAGES "" CACHE INTERNAL "")
+
+add_library(lwr_target_harness STATIC harness/target_test.cpp)
+target_include_directories(lwr_target_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lwr_target_harness PRIVATE lwr_firmware_flags)
+if(LWR_PLATFORM STREQUAL "cortex_m7")
+  target_compile_definitions(lwr_target_harness PRIVATE LWR_TT_BAREMETAL)
+  target_link_libraries(lwr_target_harness PRIVATE lwr_board_cortex_m7)
+endif()
+
+function(lwr_add_target_test)
+  cmake_parse_arguments(T "M7_ONLY" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS;ARGS" ${ARGN})
+  if(T_M7_ONLY AND NOT LWR_PLATFORM STREQUAL "cortex_m7")
+    return()
+  endif()
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE lwr_target_harness lwr_firmware_flags ${T_LIBS})
+  if(LWR_PLATFORM STREQUAL "cortex_m7")
+    target_link_libraries(${T_NAME} PRIVATE lwr_board_cortex_m7)
+    set(LWR_TARGET_TEST_IMAGES ${LWR_TARGET_TEST_IMAGES} ${T_NAME} CACHE INTERNAL "")
+  endif()
+  add_test(NAME ${T_NAME} COMMAND ${T_NAME} ${T_ARGS})
+  set_tests_properties(${T_NAME} PROPERTIES LABELS "targets;${T_LABELS}")
+  if(T_TIMEOUT)
+    set_tests_properties(${T_NAME} PROPERTIES TIMEOUT ${T_TIMEOUT})
+  endif()
+endfunction()
+
+if(LWR_PLATFORM STREQUAL "cortex_m7")
+  lwr_add_target_test(NAME m7_board_selftest SOURCES board_selftest.cpp M7_ONLY TIMEOUT 120)
+
+  # The wrapper propagates a failed check (exit 1) and a fault (exit 3, reported).
+  lwr_add_target_test(NAME m7_failed_check_fails SOURCES failure_probe.cpp M7_ONLY TIMEOUT 60)
+  set_tests_properties(m7_failed_check_fails PROPERTIES WILL_FAIL TRUE)
+  add_test(NAME m7_fault_is_reported COMMAND m7_failed_check_fails fault)
+  set_tests_properties(m7_fault_is_reported PROPERTIES LABELS "targets" TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "\\*\\*\\* fault: UsageFault pc=0x[0-9a-f]+.*cfsr=0x00010000")
+
+  # A link that needs malloc must fail: no _sbrk, no heap in the image.
+  add_executable(m7_heap_probe EXCLUDE_FROM_ALL heap_probe.cpp)
+  target_link_libraries(m7_heap_probe PRIVATE lwr_board_cortex_m7)
+  add_test(NAME m7_heap_link_fails
+    COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target m7_heap_probe)
+  set_tests_properties(m7_heap_link_fails PROPERTIES LABELS "targets"
+    PASS_REGULAR_EXPRESSION "undefined reference to `_sbrk'")
+endif()

@@ -1,0 +1,35 @@
+# Toolchain for the bare-metal Cortex-M7 control board (STM32H7 class, double-precision
+# FPU), DESIGN section 4. Debian's arm-none-eabi GCC with newlib. The emulated board is
+# QEMU's mps2-an500 (a Cortex-M7); toolchain/qemu-cortex-m7.sh boots each test image
+# there and returns its semihosting exit code, so CTest runs the images like programs.
+set(CMAKE_SYSTEM_NAME Generic)
+set(CMAKE_SYSTEM_PROCESSOR cortex-m7)
+# No OS: CMake's compiler checks must not try to link (there is no startup code yet).
+set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
+
+set(CMAKE_C_COMPILER arm-none-eabi-gcc)
+set(CMAKE_CXX_COMPILER arm-none-eabi-g++)
+set(CMAKE_ASM_COMPILER arm-none-eabi-gcc)
+set(CMAKE_OBJCOPY arm-none-eabi-objcopy CACHE FILEPATH "")
+set(CMAKE_SIZE arm-none-eabi-size CACHE FILEPATH "")
+set(CMAKE_NM arm-none-eabi-nm CACHE FILEPATH "")
+
+# Core and FPU (fpv5-d16: the M7's double-precision FPU), hard-float ABI, Thumb-2.
+# Sections per function/object so --gc-sections keeps only what the step reaches.
+set(_lwr_m7_arch "-mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb")
+set(CMAKE_C_FLAGS_INIT "${_lwr_m7_arch} -ffunction-sections -fdata-sections")
+set(CMAKE_CXX_FLAGS_INIT
+    "${_lwr_m7_arch} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit")
+set(CMAKE_ASM_FLAGS_INIT "${_lwr_m7_arch}")
+# newlib-nano, no start files (hal/cortex_m7 provides the reset handler and vector table),
+# and deliberately NO nosys.specs and no _sbrk: anything that needs the heap fails to link.
+set(CMAKE_EXE_LINKER_FLAGS_INIT "${_lwr_m7_arch} --specs=nano.specs -nostartfiles -Wl,--gc-sections")
+
+set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
+set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
+set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE ONLY)
+set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE ONLY)
+
+set(LWR_PLATFORM "cortex_m7" CACHE STRING "host | aarch64_linux | cortex_m7" FORCE)
+set(CMAKE_CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_LIST_DIR}/qemu-cortex-m7.sh
+    CACHE STRING "Boots a bare-metal test image on QEMU mps2-an500" FORCE)

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Boots a bare-metal Cortex-M7 ELF on QEMU's mps2-an500 board and returns the image's
+# exit code (semihosting SYS_EXIT_EXTENDED), so CTest can run images like programs
+# (CMAKE_CROSSCOMPILING_EMULATOR of toolchain/arm-none-eabi-cortex-m7.cmake).
+#
+#   qemu-cortex-m7.sh image.elf [args...]
+#
+# - Output: the image's semihosting SYS_WRITE0/SYS_WRITE (stdout).
+# - Arguments after the image reach it through semihosting SYS_GET_CMDLINE.
+# - Always -icount shift=0: the virtual clock advances exactly 1 ns per executed
+#   instruction, so SysTick (25 MHz processor clock) counts instructions / 40 and the
+#   instruction-budget tests are repeatable run after run (DESIGN section 3).
+# - LWR_QEMU_TIMEOUT (seconds, default 300): a hung image is killed and reported (124).
+set -uo pipefail
+if [ $# -lt 1 ]; then
+  echo "usage: $0 image.elf [args...]" >&2
+  exit 2
+fi
+image=$1
+shift
+if [ ! -f "$image" ]; then
+  echo "qemu-cortex-m7.sh: no such image: $image" >&2
+  exit 2
+fi
+QEMU=${LWR_QEMU_SYSTEM_ARM:-qemu-system-arm}
+args=(-M mps2-an500 -nographic -monitor none -serial none
+      -semihosting-config enable=on,target=native
+      -icount shift=0,align=off,sleep=off
+      -kernel "$image")
+if [ $# -gt 0 ]; then
+  args+=(-append "$*")
+fi
+timeout --foreground -k 5 "${LWR_QEMU_TIMEOUT:-300}" "$QEMU" "${args[@]}"
+rc=$?
+if [ $rc -eq 124 ]; then
+  echo "qemu-cortex-m7.sh: $image timed out after ${LWR_QEMU_TIMEOUT:-300} s" >&2
+fi
+exit $rc
