@@ -1,0 +1,174 @@
+#include "lwr/sim/scenario.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace lwr::sim {
+
+namespace {
+
+const std::set<std::string> kTables = {"", "robot", "trajectory", "controller", "sim", "sensor"};
+
+bool isObstacleTable(const std::string& name) {
+  return name == "obstacle" || name.rfind("obstacle.", 0) == 0;
+}
+
+Vec7d vec7(const TomlReader& r, const std::string& key) {
+  const std::vector<double> v = r.numbers(key, 7);
+  Vec7d out;
+  for (int i = 0; i < 7; ++i) out[i] = v[i];
+  return out;
+}
+
+Eigen::Vector3d vec3(const TomlReader& r, const std::string& key) {
+  const std::vector<double> v = r.numbers(key, 3);
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+void positive(const TomlReader& r, const std::string& key, double v, bool allow_zero = false) {
+  if (!(allow_zero ? v >= 0.0 : v > 0.0)) {
+    r.fail(key, allow_zero ? "must be >= 0" : "must be > 0");
+  }
+}
+
+ObstacleSpec readObstacle(const TomlDocument& doc, const TomlTable& t, bool& sensed) {
+  TomlReader r(doc, t);
+  ObstacleSpec o;
+  o.name = t.name == "obstacle" ? "obstacle" : t.name.substr(std::string("obstacle.").size());
+  const std::string shape = r.string("shape", "sphere");
+  if (shape == "sphere") {
+    o.kind = ObstacleKind::kSphere;
+    o.radius_m = r.number("radius_m");
+    positive(r, "radius_m", o.radius_m);
+  } else if (shape == "box") {
+    o.kind = ObstacleKind::kBox;
+    o.half_extents_m = vec3(r, "half_extents_m");
+    if (!(o.half_extents_m.minCoeff() > 0.0)) r.fail("half_extents_m", "must be > 0");
+  } else {
+    r.fail("shape", "expected \"sphere\" or \"box\", got \"" + shape + "\"");
+  }
+  sensed = r.boolean("sensed", true);
+  if (r.has("path_t_s") || r.has("path_positions_m")) {
+    o.path_t_s = r.numbers("path_t_s");
+    const auto rows = r.numberRows("path_positions_m", 3);
+    if (rows.size() != o.path_t_s.size() || rows.size() < 2) {
+      r.fail("path_positions_m", "needs as many rows as path_t_s (>= 2)");
+    }
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      if (i > 0 && !(o.path_t_s[i] > o.path_t_s[i - 1])) {
+        r.fail("path_t_s", "times must increase strictly");
+      }
+      o.path_p_m.emplace_back(rows[i][0], rows[i][1], rows[i][2]);
+    }
+    o.position_m = o.path_p_m.front();
+    if (r.has("position_m")) r.fail("position_m", "give either position_m or a path, not both");
+  } else {
+    o.position_m = vec3(r, "position_m");
+  }
+  return o;
+}
+
+}  // namespace
+
+Scenario parseScenario(const std::string& text, const std::string& file) {
+  Scenario sc;
+  sc.file = file;
+  sc.doc = parseToml(text, file);
+  const TomlDocument& doc = sc.doc;
+  for (const TomlTable& t : doc.tables) {
+    if (kTables.count(t.name) == 0 && !isObstacleTable(t.name)) {
+      throw ParseError(doc.where(t.line) + "unknown table [" + t.name + "]");
+    }
+  }
+  {
+    TomlReader r(doc, doc.tables[0]);
+    sc.name = r.string("name", "");
+    if (sc.name.empty()) r.fail("name", "required key missing");
+    sc.description = r.string("description", "");
+    sc.duration_s = r.number("duration_s");
+    positive(r, "duration_s", sc.duration_s);
+    if (sc.duration_s > 600.0) r.fail("duration_s", "must be <= 600 s");
+  }
+  const TomlTable* robot = doc.find("robot");
+  if (robot == nullptr) throw ParseError(doc.where(1) + "missing table [robot]");
+  {
+    TomlReader r(doc, *robot);
+    sc.q0 = vec7(r, "q0_rad");
+    if (r.has("qd0_rad_s")) sc.qd0 = vec7(r, "qd0_rad_s");
+  }
+  const TomlTable* traj = doc.find("trajectory");
+  if (traj == nullptr) throw ParseError(doc.where(1) + "missing table [trajectory]");
+  {
+    TomlReader r(doc, *traj);
+    const auto rows = r.numberRows("waypoints", 6);
+    if (rows.size() < 2 || rows.size() > 8) r.fail("waypoints", "needs 2..8 way-points");
+    for (const auto& row : rows) {
+      WaypointSpec w;
+      w.position_m = Eigen::Vector3d(row[0], row[1], row[2]);
+      w.rpy_rad = Eigen::Vector3d(row[3], row[4], row[5]);
+      w.R = rpyToMatrix(row[3], row[4], row[5]);
+      sc.trajectory.waypoints.push_back(w);
+    }
+    const TomlValue& d = r.raw("segment_duration_s");
+    if (d.type == TomlValue::Type::kNumber) {
+      sc.trajectory.segment_duration_s.assign(rows.size(), d.number);
+    } else {
+      sc.trajectory.segment_duration_s = r.numbers("segment_duration_s", int(rows.size()));
+    }
+    for (double s : sc.trajectory.segment_duration_s) positive(r, "segment_duration_s", s);
+    sc.trajectory.dwell_s = r.number("dwell_s", sc.trajectory.dwell_s);
+    positive(r, "dwell_s", sc.trajectory.dwell_s, true);
+    sc.trajectory.approach_duration_s =
+        r.number("approach_duration_s", sc.trajectory.approach_duration_s);
+    positive(r, "approach_duration_s", sc.trajectory.approach_duration_s);
+  }
+  int first_sensed = -1;
+  for (const TomlTable& t : doc.tables) {
+    if (!isObstacleTable(t.name)) continue;
+    bool sensed = false;
+    sc.world.obstacles.push_back(readObstacle(doc, t, sensed));
+    if (sensed && first_sensed < 0) first_sensed = int(sc.world.obstacles.size()) - 1;
+  }
+  sc.sensed_obstacle = first_sensed;
+  if (const TomlTable* sim = doc.find("sim")) {
+    TomlReader r(doc, *sim);
+    sc.world.substeps = r.integer("substeps", sc.world.substeps);
+    if (sc.world.substeps < 1 || sc.world.substeps > 100) r.fail("substeps", "must be 1..100");
+    sc.world.contact.stiffness_N_m =
+        r.number("contact_stiffness_N_m", sc.world.contact.stiffness_N_m);
+    positive(r, "contact_stiffness_N_m", sc.world.contact.stiffness_N_m);
+    sc.world.contact.damping_N_s_m =
+        r.number("contact_damping_N_s_m", sc.world.contact.damping_N_s_m);
+    positive(r, "contact_damping_N_s_m", sc.world.contact.damping_N_s_m, true);
+    sc.world.contact.friction_mu = r.number("friction_mu", sc.world.contact.friction_mu);
+    positive(r, "friction_mu", sc.world.contact.friction_mu, true);
+    sc.world.joint_stops = r.boolean("joint_stops", sc.world.joint_stops);
+  }
+  if (const TomlTable* sen = doc.find("sensor")) {
+    TomlReader r(doc, *sen);
+    sc.sensor.latency_ticks = r.integer("latency_ticks", 0);
+    if (sc.sensor.latency_ticks < 0 || sc.sensor.latency_ticks > 1000) {
+      r.fail("latency_ticks", "must be 0..1000");
+    }
+    sc.sensor.position_noise_m = r.number("position_noise_m", 0.0);
+    positive(r, "position_noise_m", sc.sensor.position_noise_m, true);
+    sc.sensor.dropout_probability = r.number("dropout_probability", 0.0);
+    if (!(sc.sensor.dropout_probability >= 0.0 && sc.sensor.dropout_probability <= 1.0)) {
+      r.fail("dropout_probability", "must be in [0, 1]");
+    }
+    sc.sensor.seed = static_cast<unsigned>(r.integer("seed", 1));
+  }
+  return sc;
+}
+
+Scenario loadScenario(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ParseError(path + ":0: cannot open file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parseScenario(ss.str(), path);
+}
+
+}  // namespace lwr::sim

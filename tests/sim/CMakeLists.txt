@@ -1,0 +1,6 @@
+# Simulator tests (label "sim"): plant validation, parser, determinism, scenario results.
+if(NOT LWR_PLATFORM STREQUAL "host" OR NOT TARGET lwr_sim_core)
+  return()
+endif()
+
+lwr_add_gtest(NAME sim_plant_test SOURCES test_plant.cpp LIBS lwr_sim_core LABELS sim)
