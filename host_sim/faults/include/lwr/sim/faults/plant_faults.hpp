@@ -1,0 +1,99 @@
+// Plant-side faults for the host simulation (issue 7): model error the controller does not
+// know about, joint friction, and a moving "human" obstacle.
+//
+// * Model error is applied to the UrdfChain BEFORE the ODE world is built from it, so the
+//   plant differs from the firmware model (which is generated from the unmodified URDF):
+//   link masses scaled (inertia tensors scaled with the mass: same density, same shape),
+//   and a payload point mass rigidly attached to link_7 (combined COM and inertia by the
+//   parallel-axis theorem).
+// * Joint friction (viscous + smoothed Coulomb) is a torque the plant adds to the applied
+//   torque, evaluated with the true joint velocity at the start of each control tick and
+//   held for the tick (same zero-order hold as the command).
+// * The human is a sphere moving on a straight line at constant speed, from a start point
+//   towards a target point (typically the end effector's position), then held there.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "lwr/sim/ode_world.hpp"
+#include "lwr/sim/urdf.hpp"
+
+namespace lwr::sim::faults {
+
+struct PlantModelError {
+  double payload_kg = 0.0;                                      // 0..3 kg in the campaign
+  Eigen::Vector3d payload_com_m = Eigen::Vector3d(0, 0, 0.05);  // in the link_7 frame
+  double link_mass_scale[7] = {1, 1, 1, 1, 1, 1, 1};            // 0.9..1.1 (link_1..link_7)
+  double viscous_Nms_rad[7] = {0, 0, 0, 0, 0, 0, 0};            // tau_f = -c qd
+  double coulomb_Nm[7] = {0, 0, 0, 0, 0, 0, 0};                 // tau_f = -Fc tanh(qd / w)
+  double coulomb_smoothing_rad_s = 0.01;                        // w
+  bool anyActive() const {
+    bool a = payload_kg != 0.0;
+    for (int i = 0; i < 7; ++i) {
+      a = a || link_mass_scale[i] != 1.0 || viscous_Nms_rad[i] != 0.0 || coulomb_Nm[i] != 0.0;
+    }
+    return a;
+  }
+};
+
+// Scales link masses/inertias and attaches the payload to the last link of the chain.
+// chain.inertials[0] is link_0 (fixed); link_i (i = 1..7) is scaled by link_mass_scale[i-1].
+inline void applyPlantModelError(UrdfChain& chain, const PlantModelError& e) {
+  const int n = static_cast<int>(chain.inertials.size());
+  for (int i = 1; i < n && i <= 7; ++i) {
+    chain.inertials[i].mass_kg *= e.link_mass_scale[i - 1];
+    chain.inertials[i].inertia_kgm2 *= e.link_mass_scale[i - 1];
+  }
+  if (e.payload_kg > 0.0 && n >= 2) {
+    UrdfInertial& L = chain.inertials[n - 1];
+    const double m1 = L.mass_kg, m2 = e.payload_kg, m = m1 + m2;
+    const Eigen::Vector3d c = (m1 * L.com_m + m2 * e.payload_com_m) / m;
+    // Link inertia about its own COM, expressed in the link frame.
+    const Eigen::Matrix3d I1 = L.com_R * L.inertia_kgm2 * L.com_R.transpose();
+    auto shift = [](double mass, const Eigen::Vector3d& r) {
+      return Eigen::Matrix3d(mass *
+                             (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose()));
+    };
+    const Eigen::Matrix3d I = I1 + shift(m1, L.com_m - c) + shift(m2, e.payload_com_m - c);
+    L.mass_kg = m;
+    L.com_m = c;
+    L.com_R.setIdentity();
+    L.inertia_kgm2 = I;
+  }
+}
+
+inline Eigen::Matrix<double, 7, 1> frictionTorque(const PlantModelError& e,
+                                                  const Eigen::Matrix<double, 7, 1>& qd) {
+  Eigen::Matrix<double, 7, 1> t;
+  for (int i = 0; i < 7; ++i) {
+    t[i] = -e.viscous_Nms_rad[i] * qd[i] -
+           e.coulomb_Nm[i] * std::tanh(qd[i] / e.coulomb_smoothing_rad_s);
+  }
+  return t;
+}
+
+struct HumanApproach {
+  Eigen::Vector3d start_m = Eigen::Vector3d(1.5, 0.0, 0.6);
+  Eigen::Vector3d target_m = Eigen::Vector3d(0.5, 0.0, 0.6);  // stops here
+  double speed_m_s = 1.6;                                     // ISO/TS 15066 walking speed
+  double start_time_s = 0.0;                                  // held at start_m before
+  double radius_m = 0.12;
+};
+
+// A sphere obstacle moving start -> target at constant speed (piecewise-linear path of the
+// simulator: held before the first and after the last point).
+inline ObstacleSpec makeHumanObstacle(const HumanApproach& h) {
+  ObstacleSpec o;
+  o.name = "human";
+  o.kind = ObstacleKind::kSphere;
+  o.radius_m = h.radius_m;
+  o.position_m = h.start_m;
+  const double L = (h.target_m - h.start_m).norm();
+  const double T = h.speed_m_s > 0.0 ? L / h.speed_m_s : 0.0;
+  o.path_t_s = {h.start_time_s, h.start_time_s + T};
+  o.path_p_m = {h.start_m, h.target_m};
+  return o;
+}
+
+}  // namespace lwr::sim::faults
