@@ -1,0 +1,161 @@
+// The energy-constrained torque controller: ONE step per tick (DESIGN section 2):
+//   validate input -> model update -> task (eq. 10, 11, 16) -> QP assembly (joint-limit
+//   rows eq. 12, 13 + braking, energy row/cone eq. 14, 15) -> solve -> command checks
+//   (finite, within tau limits, optional rate) -> output.
+// No heap, no exceptions, bounded loops. step() ALWAYS writes a finite torque within
+// the torque limits and reports why it chose it (fault flags, mode). Safe behaviours
+// and fault semantics: docs/controller.md.
+#pragma once
+
+#include <cstdint>
+
+#include "lwr/common/status.hpp"
+#include "lwr/common/types.hpp"
+#include "lwr/control/controller_config.hpp"
+#include "lwr/control/energy_constraint.hpp"
+#include "lwr/control/fault_flags.hpp"
+#include "lwr/control/obstacle_geometry.hpp"
+#include "lwr/control/trajectory.hpp"
+#include "lwr/hal/messages.hpp"
+#include "lwr/model/algorithms.hpp"
+#include "lwr/model/model.hpp"
+#include "lwr/qp/problem.hpp"
+#include "lwr/qp/solver.hpp"
+
+namespace lwr::control {
+
+// QP layout: 7 variables (tau); rows 0..6 joint limits (bounds on M^-1 tau, rad/s^2),
+// row 7 the signed energy row (m/s^2, +-inf when unused); one cone of dimension 7
+// (point cone uses its first 3 rows; disabled when unused).
+inline constexpr int kQpVars = kDof;
+inline constexpr int kQpRows = kDof + 1;
+inline constexpr int kQpEnergyRow = kDof;
+inline constexpr int kQpCones = 1;
+inline constexpr int kQpConeDim = kDof;
+
+using QpProblem = qp::Problem<kQpVars, kQpRows, kQpCones, kQpConeDim>;
+using QpSolution = qp::Solution<kQpVars, kQpRows, kQpCones, kQpConeDim>;
+using QpWorkspace = qp::Workspace<kQpVars, kQpRows, kQpCones, kQpConeDim>;
+
+// Everything the simulator logs per tick. SI units, base frame.
+struct StepReport {
+  double t_s = 0.0;  // controller time of the tick
+  Mode mode = Mode::kNotConfigured;
+  std::uint32_t faults = 0;  // FaultFlag bits
+
+  // Obstacle / energy (eq. 2-9).
+  bool obstacle_known = false;  // a valid measurement has been received at some point
+  bool obstacle_fresh = false;  // this tick's measurement was fresh
+  double obstacle_age_s = 0.0;  // time since the last fresh measurement
+  double d_m = 0.0;             // signed surface distance used (worst-case shrunk if stale)
+  double d_measured_m = 0.0;    // distance from the last measured obstacle geometry
+  Vec3<double> n = Vec3<double>::UnitX();   // unit, C -> obstacle
+  Vec3<double> c_m = Vec3<double>::Zero();  // closest robot point C
+  Vec3<double> p_obstacle_m = Vec3<double>::Zero();
+  double v_m_s = 0.0;                 // eq. 3, positive = approaching
+  double m_eq_kg = 0.0;               // eq. 2
+  double S_J = 0.0;                   // eq. 8 at the current state
+  double E_lim_J = 0.0;               // eq. 4-6, 9 (0 when not applicable)
+  int energy_zone = 0;                // 0: d > d_max, 1: transition, 2: d < d_safe
+  bool constraint_applies = false;    // an energy row/cone is in this tick's QP
+  bool constraint_binding = false;    // ... and it is active at the applied torque
+  double predicted_v_m_s = 0.0;       // v+ at the applied torque (eq. 14)
+  double predicted_S_J = 0.0;         // S+ = 1/2 sign(v+) m_eq v+^2 at the applied torque
+  double predicted_energy_J = 0.0;    // energy of the active variant at the applied torque
+  double arm_kinetic_energy_J = 0.0;  // 1/2 qd^T M qd at the current state
+
+  // QP.
+  qp::SolveStatus solver_status = qp::SolveStatus::kInvalidInput;
+  bool qp_solved = false;  // the QP was assembled and the solver called this tick
+  int iterations = 0;
+  int active_bounds = 0;  // torque bounds active at the applied torque
+  int active_rows = 0;    // joint-limit + energy rows active
+  int active_cones = 0;
+  double objective = 0.0;
+
+  // Task.
+  int trajectory_segment = -1;
+  Pose<double> ee_pose{};
+  Pose<double> ee_desired{};
+  Vec6<double> tracking_error = Vec6<double>::Zero();  // e_p [m], e_o [rad]
+  Vec6<double> xdd_c = Vec6<double>::Zero();           // eq. 11
+
+  // Output.
+  Vec7<double> tau_Nm = Vec7<double>::Zero();     // the command written
+  Vec7<double> tau_qp_Nm = Vec7<double>::Zero();  // the solver's point (when solved)
+};
+
+class Controller {
+ public:
+  Controller();
+  explicit Controller(const Model<double>& model);
+
+  // Validates cfg and the trajectory; on failure the controller stays unconfigured
+  // (step() brakes and sets kConfigInvalid). Resets all per-run state.
+  [[nodiscard]] Status configure(const ControllerConfig& cfg, const TrajectoryParams& traj);
+
+  // Forget history (timestamps, last valid state, obstacle, warm start); keep config.
+  void reset();
+
+  // One control tick. now_s: the controller's monotonic clock [s] (trajectory time and
+  // staleness are measured on it; the trajectory starts at the first usable tick).
+  void step(const hal::JointStateMsg& joint_state, const hal::ObstacleMsg& obstacle, double now_s,
+            hal::TorqueCommandMsg& command, StepReport& report);
+
+  bool configured() const { return configured_; }
+  const ControllerConfig& config() const { return cfg_; }
+  const Trajectory& trajectory() const { return traj_; }
+  const Model<double>& model() const { return model_; }
+  const Data<double>& data() const { return data_; }
+  // The QP of the last tick in which it was assembled (for dumps / offline replay).
+  const QpProblem& lastProblem() const { return problem_; }
+  const QpSolution& lastSolution() const { return solution_; }
+  const Mat7<double>& lastMinv() const { return Minv_; }
+  qp::Settings& solverSettings() { return settings_; }
+
+ private:
+  void brakingTorque(const Vec7<double>& g, const Mat7<double>& M, const Vec7<double>& qd,
+                     Vec7<double>& tau) const;
+  bool pointSatisfiesConstraints(const Vec7<double>& x) const;
+  void finish(const Vec7<double>& tau_in, Mode mode, std::uint32_t faults, double now_s,
+              hal::TorqueCommandMsg& command, StepReport& report);
+
+  Model<double> model_;
+  Data<double> data_;
+  ControllerConfig cfg_{};
+  Trajectory traj_{};
+  bool configured_ = false;
+
+  // QP storage (plain structs sized at compile time).
+  QpProblem problem_{};
+  QpSolution solution_{};
+  QpWorkspace workspace_{};
+  qp::Settings settings_{};
+
+  // Per-tick model products.
+  Mat7<double> Linv_ = Mat7<double>::Identity();
+  Mat7<double> Minv_ = Mat7<double>::Identity();
+
+  // History.
+  bool have_time_ = false;
+  double last_now_s_ = 0.0;
+  double start_s_ = 0.0;
+  bool have_joint_stamp_ = false;
+  double last_joint_stamp_s_ = 0.0;
+  bool have_valid_state_ = false;
+  double last_valid_s_ = 0.0;
+  Vec7<double> last_q_ = Vec7<double>::Zero();
+  Vec7<double> last_qd_ = Vec7<double>::Zero();
+  Vec7<double> last_g_ = Vec7<double>::Zero();
+  Mat7<double> last_M_ = Mat7<double>::Identity();
+  bool have_last_tau_ = false;
+  Vec7<double> last_tau_ = Vec7<double>::Zero();
+  bool have_obstacle_ = false;
+  double obstacle_stamp_s_ = 0.0;
+  double obstacle_fresh_at_s_ = 0.0;
+  ObstacleGeom obstacle_{};
+  Vec3<double> obstacle_velocity_ = Vec3<double>::Zero();
+  Vec3<double> last_n_ = Vec3<double>::UnitX();
+};
+
+}  // namespace lwr::control

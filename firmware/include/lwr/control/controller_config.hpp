@@ -1,0 +1,52 @@
+// Controller configuration (every field documented with units and default in
+// docs/controller.md). Plain struct; Controller::configure() validates it.
+#pragma once
+
+#include "lwr/common/types.hpp"
+#include "lwr/control/energy_constraint.hpp"
+#include "lwr/control/joint_limits.hpp"
+#include "lwr/control/task.hpp"
+
+namespace lwr::control {
+
+struct ControllerConfig {
+  double dt_s = 1e-3;  // control period, also the prediction step of eq. 13
+
+  // Task (eq. 11, 16).
+  TaskGains gains{};
+  Vec6<double> Qt = Vec6<double>::Ones();    // task weight diagonal
+  double epsilon = 1e-4;                     // regularisation weight (eps << 1)
+  Vec7<double> Qr = Vec7<double>::Ones();    // regularisation weight diagonal
+  bool regularize_to_damped_gravity = true;  // tau_ref = g - null_damping M qd (else 0, paper)
+  double null_damping_1_s = 5.0;             // inertia-scaled damping in tau_ref
+
+  // Limits (eq. 12) and the braking formulation.
+  JointLimitParams limits = defaultJointLimits();
+
+  // Energy constraint (eq. 4-9, 14, 15).
+  EnergyParams energy{};
+
+  // End-effector geometry: capsule a-b in the link_7 frame, radius.
+  Vec3<double> ee_capsule_a_m = Vec3<double>(0.0, 0.0, 0.0);
+  Vec3<double> ee_capsule_b_m = Vec3<double>(0.0, 0.0, 0.10);
+  double ee_radius_m = 0.06;
+
+  // Fallback: damped braking tau = g(q) - brake_damping M(q) qd (energy decays as
+  // exp(-2 brake_damping t)); the damping part is scaled down to fit tau limits.
+  double brake_damping_1_s = 20.0;
+
+  // Input checks.
+  double q_tolerance_rad = 0.05;        // q beyond limits by more: out of range (braking)
+  double qd_plausible_factor = 1.5;     // |qd_i| > factor * qd_max_i: out of range
+  double joint_state_timeout_s = 0.01;  // hold-last-valid braking this long, then gravity only
+
+  // Obstacle sensor.
+  double max_obstacle_speed_m_s = 1.6;  // worst-case human speed when the data is stale
+  double obstacle_timeout_s = 0.1;      // no fresh obstacle for longer: damped braking
+
+  // Command checks.
+  double max_torque_rate_Nm_s = 0.0;  // |dtau/dt| limit, 0 = off
+  double accept_tolerance = 1e-6;     // relative violation accepted on a solver point
+};
+
+}  // namespace lwr::control

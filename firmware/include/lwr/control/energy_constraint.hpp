@@ -1,0 +1,180 @@
+// Energy safety indicator and its constraint on tau (DESIGN section 1, paper eq. 2-9,
+// 14, 15). Pure functions of matrices; the controller feeds them the model's M^-1, L,
+// b and the point Jacobian J_v(C) at the closest point C.
+//
+//   J_C = n^T J_v(C) (1x7),  1/m_eq = J_C M^-1 J_C^T                         (eq. 2)
+//   v = J_C qd - n^T pdot_O  (positive = approaching)                         (eq. 3)
+//   S = 1/2 sign(v) m_eq v^2  (moving away is never limited)                  (eq. 8)
+//   E_lim(d): d > d_max: none; d_safe <= d <= d_max: E_safe + k (d - d_safe);
+//             d < d_safe: E_safe                                              (eq. 4-6, 9)
+//   v+ = J_C (qd + dt M^-1 (tau - b)) - n^T pdot_O,  m_eq at q_k              (eq. 14)
+//
+// Variants (EnergyVariant):
+//  kSignedDirectional (paper, eq. 15): 1/2 sign(v+) m_eq v+^2 <= E_lim is exactly the
+//    half-space v+ <= v_max with v_max = sqrt(2 E_lim / m_eq) (E_lim >= 0) or
+//    -sqrt(-2 E_lim / m_eq) (E_lim < 0): one linear row on tau.
+//  kPointKineticCone: translational kinetic energy of C relative to the obstacle,
+//    1/2 w^T Lambda_C w <= E_lim, w = J_v qd+ - pdot_O, Lambda_C = (J_v M^-1 J_v^T)^-1.
+//    With G = J_v M^-1 J_v^T = L_G L_G^T: ||L_G^-1 w|| <= sqrt(2 E_lim), a 3-D cone.
+//  kArmKineticCone: whole-arm kinetic energy 1/2 qd+^T M qd+ <= E_lim; with M = L L^T,
+//    L^T qd+ = L^T qd + dt L^-1 (tau - b): ||F tau + g|| <= sqrt(2 E_lim), a 7-D cone
+//    (obstacle motion does not enter: it bounds the arm's own energy).
+// The two cone variants are unsigned: they also limit moving away, and with
+// E_lim = 0 they demand a full stop (which may be infeasible in one tick: the
+// controller then falls back to damped braking, which only removes energy).
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <cstdint>
+
+#include "lwr/common/status.hpp"
+#include "lwr/common/types.hpp"
+
+namespace lwr::control {
+
+enum class EnergyVariant : std::uint8_t {
+  kNone = 0,               // no energy constraint (DESIGN cases A, B)
+  kSignedDirectional = 1,  // paper eq. 14-15 (default)
+  kPointKineticCone = 2,   // 3-D cone on the point's kinetic energy
+  kArmKineticCone = 3,     // 7-D cone on the arm's kinetic energy
+};
+
+constexpr const char* toString(EnergyVariant v) {
+  switch (v) {
+    case EnergyVariant::kNone:
+      return "none";
+    case EnergyVariant::kSignedDirectional:
+      return "signed_directional";
+    case EnergyVariant::kPointKineticCone:
+      return "point_kinetic_cone";
+    case EnergyVariant::kArmKineticCone:
+      return "arm_kinetic_cone";
+  }
+  return "unknown";
+}
+
+struct EnergyParams {
+  EnergyVariant variant = EnergyVariant::kSignedDirectional;
+  double E_safe_J = 0.01;  // energy allowed at and below d_safe
+  double k_N = 0.44;       // slope of E_lim in the transition zone (equivalent braking force)
+  double d_safe_m = 0.8;
+  double d_max_m = 1.5;  // beyond: no constraint
+};
+
+[[nodiscard]] inline bool valid(const EnergyParams& p) {
+  return std::isfinite(p.E_safe_J) && std::isfinite(p.k_N) && std::isfinite(p.d_safe_m) &&
+         std::isfinite(p.d_max_m) && p.E_safe_J >= 0.0 && p.k_N >= 0.0 && p.d_safe_m >= 0.0 &&
+         p.d_max_m >= p.d_safe_m;
+}
+
+struct EnergyLimit {
+  bool applies = false;  // false in zone 0 (d > d_max) or variant kNone
+  double E_lim_J = 0.0;
+  int zone = 0;  // 0: d > d_max, 1: transition, 2: d < d_safe
+};
+
+// eq. 4-6, 9.
+inline EnergyLimit energyLimit(double d_m, const EnergyParams& p) {
+  EnergyLimit r;
+  if (p.variant == EnergyVariant::kNone) return r;
+  if (!std::isfinite(d_m)) d_m = -1.0;  // unknown distance: worst case (closest zone)
+  if (d_m > p.d_max_m) return r;
+  r.applies = true;
+  if (d_m >= p.d_safe_m) {
+    r.zone = 1;
+    r.E_lim_J = p.E_safe_J + p.k_N * (d_m - p.d_safe_m);
+  } else {
+    r.zone = 2;
+    r.E_lim_J = p.E_safe_J;
+  }
+  return r;
+}
+
+// eq. 8.
+inline double signedEnergy(double m_eq_kg, double v_m_s) {
+  const double e = 0.5 * m_eq_kg * v_m_s * v_m_s;
+  return v_m_s < 0.0 ? -e : e;
+}
+
+// eq. 15: the largest approaching velocity with S <= E_lim.
+inline double maxApproachVelocity(double E_lim_J, double m_eq_kg) {
+  return E_lim_J >= 0.0 ? std::sqrt(2.0 * E_lim_J / m_eq_kg) : -std::sqrt(-2.0 * E_lim_J / m_eq_kg);
+}
+
+// Normal velocity (eq. 3) from J_C, qd and the obstacle velocity along n.
+inline double approachVelocity(const Row7<double>& J_C, const Vec7<double>& qd,
+                               double n_dot_obstacle_velocity_m_s) {
+  return J_C.dot(qd) - n_dot_obstacle_velocity_m_s;
+}
+
+// Predicted v+ (eq. 14) for a given tau.
+inline double predictedApproachVelocity(const Row7<double>& J_C, const Mat7<double>& Minv,
+                                        const Vec7<double>& qd, const Vec7<double>& b,
+                                        double n_dot_obstacle_velocity_m_s, const Vec7<double>& tau,
+                                        double dt_s) {
+  return J_C.dot(qd + dt_s * (Minv * (tau - b))) - n_dot_obstacle_velocity_m_s;
+}
+
+// Variant kSignedDirectional as one row  a tau <= ub, scaled by 1/dt (units m/s^2):
+//   a = J_C M^-1,  ub = (v_max - J_C qd + n^T pdot_O) / dt + J_C M^-1 b.
+[[nodiscard]] inline Status signedEnergyRow(const Row7<double>& J_C, const Mat7<double>& Minv,
+                                            const Vec7<double>& qd, const Vec7<double>& b,
+                                            double n_dot_obstacle_velocity_m_s, double m_eq_kg,
+                                            double E_lim_J, double dt_s, Row7<double>& a,
+                                            double& ub) {
+  if (!(m_eq_kg > 0.0) || !(dt_s > 0.0) || !std::isfinite(E_lim_J)) return Status::kOutOfRange;
+  a.noalias() = J_C * Minv;
+  const double v_max = maxApproachVelocity(E_lim_J, m_eq_kg);
+  ub = (v_max - J_C.dot(qd) + n_dot_obstacle_velocity_m_s) / dt_s + a.dot(b);
+  return (a.allFinite() && std::isfinite(ub)) ? Status::kOk : Status::kNonFiniteInput;
+}
+
+// A cone ||F tau + g|| <= d, CD rows (unused rows zero).
+template <int CD>
+struct EnergyCone {
+  Eigen::Matrix<double, CD, kDof> F = Eigen::Matrix<double, CD, kDof>::Zero();
+  Eigen::Matrix<double, CD, 1> g = Eigen::Matrix<double, CD, 1>::Zero();
+  double d = 0.0;  // sqrt(2 max(E_lim, 0)), J^0.5
+};
+
+// Variant kPointKineticCone into the first 3 rows of a CD >= 3 cone.
+template <int CD>
+[[nodiscard]] inline Status pointKineticCone(const Mat3x7<double>& J_v, const Mat7<double>& Minv,
+                                             const Vec7<double>& qd, const Vec7<double>& b,
+                                             const Vec3<double>& obstacle_velocity_m_s,
+                                             double E_lim_J, double dt_s, EnergyCone<CD>& cone) {
+  static_assert(CD >= 3, "point cone needs 3 rows");
+  const Mat3x7<double> JMinv = J_v * Minv;
+  const Mat3<double> G = JMinv * J_v.transpose();
+  const Eigen::LLT<Mat3<double>> llt(0.5 * (G + G.transpose()));
+  if (llt.info() != Eigen::Success) return Status::kNotPositiveDefinite;
+  Mat3x7<double> F3 = dt_s * JMinv;
+  Vec3<double> g3 = J_v * qd - dt_s * (JMinv * b) - obstacle_velocity_m_s;
+  llt.matrixL().solveInPlace(F3);
+  llt.matrixL().solveInPlace(g3);
+  cone.F.setZero();
+  cone.g.setZero();
+  cone.F.template topRows<3>() = F3;
+  cone.g.template head<3>() = g3;
+  cone.d = std::sqrt(2.0 * std::fmax(E_lim_J, 0.0));
+  return (cone.F.allFinite() && cone.g.allFinite()) ? Status::kOk : Status::kNonFiniteInput;
+}
+
+// Variant kArmKineticCone (CD >= 7). L is the lower Cholesky factor of M.
+template <int CD>
+[[nodiscard]] inline Status armKineticCone(const Mat7<double>& L, const Vec7<double>& qd,
+                                           const Vec7<double>& b, double E_lim_J, double dt_s,
+                                           EnergyCone<CD>& cone) {
+  static_assert(CD >= kDof, "arm cone needs 7 rows");
+  Mat7<double> Linv = Mat7<double>::Identity();
+  L.template triangularView<Eigen::Lower>().solveInPlace(Linv);
+  cone.F.setZero();
+  cone.g.setZero();
+  cone.F.template topRows<kDof>() = dt_s * Linv;
+  cone.g.template head<kDof>() = L.transpose() * qd - dt_s * (Linv * b);
+  cone.d = std::sqrt(2.0 * std::fmax(E_lim_J, 0.0));
+  return (cone.F.allFinite() && cone.g.allFinite()) ? Status::kOk : Status::kNonFiniteInput;
+}
+
+}  // namespace lwr::control

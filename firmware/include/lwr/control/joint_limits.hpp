@@ -1,0 +1,131 @@
+// Physical limits written as rows on tau through the one-tick prediction
+// (DESIGN section 1, paper eq. 12, 13):
+//   qdd = M^-1 (tau - b),  qd+ = qd + dt qdd,  q+ = q + dt qd + 1/2 dt^2 qdd.
+//
+// Every joint-limit row is a bound on the same linear function of tau, qdd_i =
+// (M^-1 tau)_i - (M^-1 b)_i, so the velocity row (eq. 12, qd_min <= qd+ <= qd_max), the
+// position row (q_min <= q+ <= q_max) and the braking row below are intersected into ONE
+// two-sided row per joint: lo_i <= (M^-1 tau)_i <= hi_i, in rad/s^2 (well scaled for the
+// solver; the paper's 28 one-sided rows are 7 two-sided rows here, same feasible set).
+//
+// Why a braking row: the one-step position row only sees 1 ms ahead, so a joint moving
+// at speed towards a limit is caught when it can no longer stop (the QP turns infeasible
+// or the limit is crossed). LimitMode::kBraking instead bounds the predicted velocity by
+// the speed from which the joint can still stop before the limit with deceleration a_i:
+//   qd+ <= sqrt(2 a (q_max - q+)),   q+ = q + dt (qd + qd+)/2   (exact for constant qdd).
+// Since q+ depends on tau only through qd+, this is a scalar condition on u = qd+:
+//   u^2 + a dt u - 2 a D' <= 0,  D' = q_max - q - dt qd / 2  =>
+//   u <= u_max = (-a dt + sqrt(a^2 dt^2 + 8 a D')) / 2          (for D' > 0)
+// and it implies q+ <= q_max. It is recursively feasible: if u_k = u_max(k) then
+// u_{k+1} = u_k - a dt satisfies the next bound with equality (see tests), so a joint
+// that can decelerate at a_i (a_i * M_ii + |b_i| within tau_max) never makes the QP
+// infeasible through its limit rows. Beyond the limit (D' <= 0, e.g. after a fault) the
+// bound is u_max = return_gain * D' < 0 (move back at a speed proportional to the
+// overshoot). The lower limit is the mirror image.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "lwr/common/status.hpp"
+#include "lwr/common/types.hpp"
+#include "lwr/model/robot_params.hpp"
+
+namespace lwr::control {
+
+enum class LimitMode : std::uint8_t {
+  kOneStep = 0,  // paper eq. 12: q+ and qd+ within limits (one tick ahead)
+  kBraking = 1,  // velocity rows tightened by the braking-distance bound above (default)
+};
+
+struct JointLimitParams {
+  Vec7<double> q_min_rad, q_max_rad, qd_max_rad_s, tau_max_Nm;
+  Vec7<double> brake_decel_rad_s2;  // a_i in the braking bound
+  double return_gain_1_s = 10.0;    // speed back into range per rad of overshoot (kBraking)
+  LimitMode mode = LimitMode::kBraking;
+};
+
+// Limits from the generated robot table (robot_params.hpp is the single source).
+inline JointLimitParams defaultJointLimits() {
+  JointLimitParams p;
+  for (int i = 0; i < kDof; ++i) {
+    p.q_min_rad(i) = robot_params::joints[i].position_min_rad;
+    p.q_max_rad(i) = robot_params::joints[i].position_max_rad;
+    p.qd_max_rad_s(i) = robot_params::joints[i].velocity_max_rad_s;
+    p.tau_max_Nm(i) = robot_params::joints[i].torque_max_Nm;
+  }
+  // Conservative deceleration: well inside what tau_max gives on the proximal joints
+  // (~176 N.m / ~3.5 kg.m^2 ~ 50 rad/s^2 minus gravity); wrist joints are lighter.
+  p.brake_decel_rad_s2 << 10.0, 10.0, 15.0, 15.0, 20.0, 20.0, 20.0;
+  return p;
+}
+
+// Largest predicted velocity qd+ [rad/s] compatible with braking before a limit that is
+// `dist_rad` = q_max - q ahead (sign convention: moving towards the limit is positive).
+inline double brakingVelocityBound(double dist_rad, double qd_rad_s, double dt_s, double a_rad_s2,
+                                   double return_gain_1_s) {
+  const double d_prime = dist_rad - 0.5 * dt_s * qd_rad_s;
+  if (d_prime <= 0.0) return return_gain_1_s * d_prime;
+  const double adt = a_rad_s2 * dt_s;
+  return 0.5 * (-adt + std::sqrt(adt * adt + 8.0 * a_rad_s2 * d_prime));
+}
+
+// Bounds lo <= qdd <= hi [rad/s^2] implied by the joint limits at state (q, qd).
+inline void jointAccelerationBounds(const JointLimitParams& p, const Vec7<double>& q,
+                                    const Vec7<double>& qd, double dt_s, Vec7<double>& lo,
+                                    Vec7<double>& hi) {
+  for (int i = 0; i < kDof; ++i) {
+    double v_hi = p.qd_max_rad_s(i), v_lo = -p.qd_max_rad_s(i);
+    if (p.mode == LimitMode::kBraking) {
+      const double a = p.brake_decel_rad_s2(i);
+      v_hi = std::fmin(
+          v_hi, brakingVelocityBound(p.q_max_rad(i) - q(i), qd(i), dt_s, a, p.return_gain_1_s));
+      v_lo = std::fmax(
+          v_lo, -brakingVelocityBound(q(i) - p.q_min_rad(i), -qd(i), dt_s, a, p.return_gain_1_s));
+      if (v_lo > v_hi) v_lo = v_hi = 0.5 * (v_lo + v_hi);  // only if the range is degenerate
+    }
+    lo(i) = (v_lo - qd(i)) / dt_s;
+    hi(i) = (v_hi - qd(i)) / dt_s;
+    if (p.mode == LimitMode::kOneStep) {
+      const double k = 2.0 / (dt_s * dt_s);
+      lo(i) = std::fmax(lo(i), k * (p.q_min_rad(i) - q(i) - dt_s * qd(i)));
+      hi(i) = std::fmin(hi(i), k * (p.q_max_rad(i) - q(i) - dt_s * qd(i)));
+    }
+  }
+}
+
+// The 7 joint-limit rows on tau: lbA <= A tau <= ubA with A = M^-1 and
+// lbA = lo + M^-1 b, ubA = hi + M^-1 b (units rad/s^2). Also the torque box.
+[[nodiscard]] inline Status jointLimitRows(const JointLimitParams& p, const Vec7<double>& q,
+                                           const Vec7<double>& qd, const Mat7<double>& Minv,
+                                           const Vec7<double>& b, double dt_s, Mat7<double>& A,
+                                           Vec7<double>& lbA, Vec7<double>& ubA,
+                                           Vec7<double>& tau_lb, Vec7<double>& tau_ub) {
+  if (!(dt_s > 0.0) || !q.allFinite() || !qd.allFinite() || !Minv.allFinite() || !b.allFinite())
+    return Status::kNonFiniteInput;
+  Vec7<double> lo, hi;
+  jointAccelerationBounds(p, q, qd, dt_s, lo, hi);
+  const Vec7<double> minv_b = Minv * b;
+  A = Minv;
+  lbA = lo + minv_b;
+  ubA = hi + minv_b;
+  tau_lb = -p.tau_max_Nm;
+  tau_ub = p.tau_max_Nm;
+  return Status::kOk;
+}
+
+// One-tick prediction (eq. 13), for checks and tests.
+struct Prediction {
+  Vec7<double> qdd, qd_next, q_next;
+};
+inline Prediction predict(const Vec7<double>& q, const Vec7<double>& qd, const Mat7<double>& Minv,
+                          const Vec7<double>& b, const Vec7<double>& tau, double dt_s) {
+  Prediction r;
+  r.qdd = Minv * (tau - b);
+  r.qd_next = qd + dt_s * r.qdd;
+  r.q_next = q + dt_s * qd + 0.5 * dt_s * dt_s * r.qdd;
+  return r;
+}
+
+}  // namespace lwr::control

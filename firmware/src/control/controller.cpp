@@ -1,0 +1,510 @@
+// The controller step (see controller.hpp and docs/controller.md for the pipeline,
+// safe behaviours and fault semantics).
+#include "lwr/control/controller.hpp"
+
+#include <cmath>
+
+namespace lwr::control {
+
+namespace {
+
+bool finite(double x) { return std::isfinite(x); }
+
+// Relative tolerance for accepting a point on a bound.
+double tolFor(double bound, double rel) { return rel * (1.0 + std::fabs(bound)); }
+
+bool validConfig(const ControllerConfig& c) {
+  if (!(c.dt_s > 0.0 && c.dt_s < 1.0)) return false;
+  if (!c.gains.kp.allFinite() || !c.gains.kd.allFinite() || (c.gains.kp.array() < 0.0).any() ||
+      (c.gains.kd.array() < 0.0).any())
+    return false;
+  if (!c.Qt.allFinite() || (c.Qt.array() < 0.0).any()) return false;
+  if (!c.Qr.allFinite() || !(c.Qr.array() > 0.0).all()) return false;
+  if (!(finite(c.epsilon) && c.epsilon > 0.0)) return false;
+  if (!(finite(c.null_damping_1_s) && c.null_damping_1_s >= 0.0)) return false;
+  const JointLimitParams& l = c.limits;
+  if (!l.q_min_rad.allFinite() || !l.q_max_rad.allFinite() || !l.qd_max_rad_s.allFinite() ||
+      !l.tau_max_Nm.allFinite() || !l.brake_decel_rad_s2.allFinite())
+    return false;
+  if (!(l.q_max_rad.array() > l.q_min_rad.array()).all()) return false;
+  if (!(l.qd_max_rad_s.array() > 0.0).all() || !(l.tau_max_Nm.array() > 0.0).all() ||
+      !(l.brake_decel_rad_s2.array() > 0.0).all())
+    return false;
+  if (!(finite(l.return_gain_1_s) && l.return_gain_1_s >= 0.0)) return false;
+  if (!valid(c.energy)) return false;
+  if (!c.ee_capsule_a_m.allFinite() || !c.ee_capsule_b_m.allFinite()) return false;
+  if (!(finite(c.ee_radius_m) && c.ee_radius_m >= 0.0)) return false;
+  if (!(finite(c.brake_damping_1_s) && c.brake_damping_1_s >= 0.0 &&
+        c.brake_damping_1_s * c.dt_s < 1.0))
+    return false;
+  if (!(finite(c.q_tolerance_rad) && c.q_tolerance_rad >= 0.0)) return false;
+  if (!(finite(c.qd_plausible_factor) && c.qd_plausible_factor >= 1.0)) return false;
+  if (!(finite(c.joint_state_timeout_s) && c.joint_state_timeout_s >= 0.0)) return false;
+  if (!(finite(c.max_obstacle_speed_m_s) && c.max_obstacle_speed_m_s >= 0.0)) return false;
+  if (!(finite(c.obstacle_timeout_s) && c.obstacle_timeout_s >= 0.0)) return false;
+  if (!(finite(c.max_torque_rate_Nm_s) && c.max_torque_rate_Nm_s >= 0.0)) return false;
+  if (!(finite(c.accept_tolerance) && c.accept_tolerance > 0.0 && c.accept_tolerance < 1.0))
+    return false;
+  return true;
+}
+
+// Obstacle message content check (the `valid` flag is checked by the caller).
+bool obstacleContentOk(const hal::ObstacleMsg& o) {
+  if (!finite(o.stamp_s) || !o.position_m.allFinite()) return false;
+  if (o.has_velocity && !o.velocity_m_s.allFinite()) return false;
+  constexpr double kMaxCoord = 100.0;  // m: anything farther is not a measurement
+  if (!(o.position_m.cwiseAbs().maxCoeff() < kMaxCoord)) return false;
+  if (o.has_velocity && !(o.velocity_m_s.norm() < 100.0)) return false;
+  switch (o.shape) {
+    case hal::ObstacleShape::kSphere:
+      return finite(o.radius_m) && o.radius_m >= 0.0 && o.radius_m < kMaxCoord;
+    case hal::ObstacleShape::kCapsule:
+      return finite(o.radius_m) && o.radius_m >= 0.0 && o.radius_m < kMaxCoord &&
+             o.segment_end_m.allFinite() && o.segment_end_m.cwiseAbs().maxCoeff() < kMaxCoord;
+    case hal::ObstacleShape::kBox:
+      return o.half_extents_m.allFinite() && (o.half_extents_m.array() >= 0.0).all() &&
+             o.half_extents_m.maxCoeff() < kMaxCoord;
+  }
+  return false;
+}
+
+}  // namespace
+
+Controller::Controller() : model_(makeLwr4Model<double>()) {}
+
+Controller::Controller(const Model<double>& model) : model_(model) {}
+
+Status Controller::configure(const ControllerConfig& cfg, const TrajectoryParams& traj) {
+  configured_ = false;
+  if (!validConfig(cfg)) return Status::kInvalidArgument;
+  const Status st = traj_.configure(traj);
+  if (!ok(st)) return st;
+  cfg_ = cfg;
+  configured_ = true;
+  reset();
+  return Status::kOk;
+}
+
+void Controller::reset() {
+  if (traj_.configured()) {
+    const TrajectoryParams p = traj_.params();
+    (void)traj_.configure(p);  // clears the start
+  }
+  problem_.reset();
+  solution_ = QpSolution{};
+  workspace_ = QpWorkspace{};
+  have_time_ = false;
+  have_joint_stamp_ = false;
+  have_valid_state_ = false;
+  have_last_tau_ = false;
+  have_obstacle_ = false;
+  last_n_ = Vec3<double>::UnitX();
+}
+
+// Damped braking (fallback): tau = g - s * kappa * M qd with the largest s in [0, 1]
+// such that tau is within limits (if g alone is outside, it is clipped). With exact
+// gravity compensation, d/dt(1/2 qd^T M qd) = -s kappa qd^T M qd <= 0: it only removes
+// kinetic energy, so it never increases S towards any obstacle.
+void Controller::brakingTorque(const Vec7<double>& g, const Mat7<double>& M, const Vec7<double>& qd,
+                               Vec7<double>& tau) const {
+  const Vec7<double>& tmax = cfg_.limits.tau_max_Nm;
+  Vec7<double> gc = g;
+  if (!gc.allFinite()) gc.setZero();
+  gc = gc.cwiseMax(-tmax).cwiseMin(tmax);
+  Vec7<double> damp = Vec7<double>::Zero();
+  if (qd.allFinite() && M.allFinite()) damp = -cfg_.brake_damping_1_s * (M * qd);
+  if (!damp.allFinite()) damp.setZero();
+  double s = 1.0;
+  for (int i = 0; i < kDof; ++i) {
+    const double room = damp(i) > 0.0 ? tmax(i) - gc(i) : tmax(i) + gc(i);
+    const double mag = std::fabs(damp(i));
+    if (mag > room && mag > 0.0) s = std::fmin(s, room / mag);
+  }
+  if (!(s >= 0.0)) s = 0.0;
+  tau = gc + s * damp;
+}
+
+bool Controller::pointSatisfiesConstraints(const Vec7<double>& x) const {
+  if (!x.allFinite()) return false;
+  const double rel = cfg_.accept_tolerance;
+  for (int i = 0; i < kQpVars; ++i) {
+    if (x(i) < problem_.lb(i) - tolFor(problem_.lb(i), rel)) return false;
+    if (x(i) > problem_.ub(i) + tolFor(problem_.ub(i), rel)) return false;
+  }
+  const Eigen::Matrix<double, kQpRows, 1> Ax = problem_.A * x;
+  for (int r = 0; r < kQpRows; ++r) {
+    if (std::isfinite(problem_.lbA(r)) && Ax(r) < problem_.lbA(r) - tolFor(problem_.lbA(r), rel))
+      return false;
+    if (std::isfinite(problem_.ubA(r)) && Ax(r) > problem_.ubA(r) + tolFor(problem_.ubA(r), rel))
+      return false;
+  }
+  for (int c = 0; c < kQpCones; ++c) {
+    const qp::Cone<kQpVars, kQpConeDim>& k = problem_.cones[c];
+    if (!k.enabled) continue;
+    const double rhs = k.c.dot(x) + k.d;
+    if ((k.F * x + k.g).norm() > rhs + tolFor(rhs, rel)) return false;
+  }
+  return true;
+}
+
+void Controller::finish(const Vec7<double>& tau_in, Mode mode, std::uint32_t faults, double now_s,
+                        hal::TorqueCommandMsg& command, StepReport& report) {
+  // Command checks: finite, within tau limits, optional rate limit.
+  const Vec7<double>& tmax = cfg_.limits.tau_max_Nm;
+  Vec7<double> tau = tau_in;
+  if (!tau.allFinite()) {
+    faults |= kCommandNonFinite;
+    tau = have_valid_state_ ? last_g_ : Vec7<double>::Zero();
+    if (!tau.allFinite()) tau.setZero();
+  }
+  bool clamped = false;
+  for (int i = 0; i < kDof; ++i) {
+    const double t = std::fmin(std::fmax(tau(i), -tmax(i)), tmax(i));
+    if (std::fabs(t - tau(i)) > 1e-6) clamped = true;
+    tau(i) = t;
+  }
+  if (cfg_.max_torque_rate_Nm_s > 0.0 && have_last_tau_) {
+    const double step = cfg_.max_torque_rate_Nm_s * cfg_.dt_s;
+    for (int i = 0; i < kDof; ++i) {
+      const double t = std::fmin(std::fmax(tau(i), last_tau_(i) - step), last_tau_(i) + step);
+      if (std::fabs(t - tau(i)) > 1e-9) clamped = true;
+      tau(i) = t;
+    }
+  }
+  if (clamped) faults |= kCommandClamped;
+  last_tau_ = tau;
+  have_last_tau_ = true;
+
+  command.stamp_s = now_s;
+  command.tau_Nm = tau;
+  command.fault_flags = faults;
+  command.status_word =
+      packStatusWord(mode, static_cast<std::uint8_t>(report.solver_status), report.iterations);
+  report.t_s = now_s;
+  report.mode = mode;
+  report.faults = faults;
+  report.tau_Nm = tau;
+}
+
+void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs, double now_s,
+                      hal::TorqueCommandMsg& command, StepReport& report) {
+  report = StepReport{};
+  std::uint32_t faults = 0;
+  const double dt = cfg_.dt_s;
+
+  // ---- 0. Configuration and controller clock.
+  if (!configured_) {
+    Vec7<double> tau = Vec7<double>::Zero();
+    if (have_valid_state_) tau = last_g_;
+    finish(tau, Mode::kNotConfigured, kConfigInvalid, finite(now_s) ? now_s : 0.0, command, report);
+    return;
+  }
+  if (!finite(now_s) || (have_time_ && !(now_s > last_now_s_))) {
+    faults |= kTimestampNotAdvancing;
+    now_s = have_time_ ? last_now_s_ + dt : 0.0;  // synthetic clock: keep staleness counting
+  }
+  if (!have_time_) start_s_ = now_s;
+  have_time_ = true;
+  last_now_s_ = now_s;
+
+  // ---- 1. Validate the joint state.
+  const JointLimitParams& lim = cfg_.limits;
+  bool usable = true;
+  bool out_of_range = false;
+  if (!js.valid) {
+    faults |= kJointStateInvalid;
+    usable = false;
+  } else if (!finite(js.stamp_s) || !js.q_rad.allFinite() || !js.qd_rad_s.allFinite()) {
+    faults |= kJointStateNonFinite;
+    usable = false;
+  } else if (have_joint_stamp_ && !(js.stamp_s > last_joint_stamp_s_)) {
+    faults |= kTimestampNotAdvancing;
+    usable = false;
+  } else {
+    for (int i = 0; i < kDof; ++i) {
+      if (js.q_rad(i) < lim.q_min_rad(i) - cfg_.q_tolerance_rad ||
+          js.q_rad(i) > lim.q_max_rad(i) + cfg_.q_tolerance_rad ||
+          std::fabs(js.qd_rad_s(i)) > cfg_.qd_plausible_factor * lim.qd_max_rad_s(i))
+        out_of_range = true;
+    }
+    if (out_of_range) faults |= kJointStateOutOfRange;
+  }
+  if (usable && finite(js.stamp_s)) {
+    last_joint_stamp_s_ = js.stamp_s;
+    have_joint_stamp_ = true;
+  }
+
+  if (!usable) {
+    // No usable sample: brake with the last valid model (damping only while the last
+    // velocity is recent, then gravity compensation only: stale damping could push).
+    Vec7<double> tau = Vec7<double>::Zero();
+    if (have_valid_state_) {
+      if (now_s - last_valid_s_ <= cfg_.joint_state_timeout_s) {
+        brakingTorque(last_g_, last_M_, last_qd_, tau);
+      } else {
+        faults |= kJointStateTimeout;
+        tau = last_g_;
+      }
+    } else {
+      faults |= kJointStateTimeout;
+    }
+    finish(tau, Mode::kHoldLastValid, faults, now_s, command, report);
+    return;
+  }
+
+  const Vec7<double>& q = js.q_rad;
+  const Vec7<double>& qd = js.qd_rad_s;
+
+  // ---- 2. Model update.
+  if (!ok(updateModel(model_, data_, q, qd)) || !data_.cholesky_ok) {
+    faults |= kModelFailure;
+    Vec7<double> tau = Vec7<double>::Zero();
+    if (have_valid_state_) brakingTorque(last_g_, last_M_, last_qd_, tau);
+    finish(tau, Mode::kHoldLastValid, faults, now_s, command, report);
+    return;
+  }
+  have_valid_state_ = true;
+  last_valid_s_ = now_s;
+  last_q_ = q;
+  last_qd_ = qd;
+  last_g_ = data_.g;
+  last_M_ = data_.M;
+  Linv_.setIdentity();
+  data_.L.triangularView<Eigen::Lower>().solveInPlace(Linv_);
+  Minv_.noalias() = Linv_.transpose() * Linv_;
+  report.arm_kinetic_energy_J = 0.5 * qd.dot(data_.M * qd);
+  report.ee_pose = data_.ee_pose;
+
+  Vec7<double> tau_brake;
+  brakingTorque(data_.g, data_.M, qd, tau_brake);
+  if (out_of_range) {  // implausible state: do not track, only remove energy
+    finish(tau_brake, Mode::kDampedBraking, faults, now_s, command, report);
+    return;
+  }
+
+  // ---- 3. Task (eq. 10, 11, 16).
+  if (!traj_.started()) (void)traj_.setStart(data_.ee_pose, now_s);
+  TrajectorySample ref;
+  Vec6<double> xdd_c = Vec6<double>::Zero();
+  const Vec6<double> xdot = data_.J_ee * qd;
+  if (!ok(traj_.sample(now_s, ref)) ||
+      !ok(taskAcceleration(ref, data_.ee_pose, xdot, cfg_.gains, xdd_c))) {
+    faults |= kTrajectoryInvalid;
+    finish(tau_brake, Mode::kDampedBraking, faults, now_s, command, report);
+    return;
+  }
+  report.trajectory_segment = ref.segment;
+  report.ee_desired = ref.pose;
+  report.tracking_error = poseError(ref.pose, data_.ee_pose);
+  report.xdd_c = xdd_c;
+  Vec7<double> tau_ref = Vec7<double>::Zero();
+  if (cfg_.regularize_to_damped_gravity) tau_ref = data_.g - cfg_.null_damping_1_s * (data_.M * qd);
+  Mat7<double> H;
+  Vec7<double> f;
+  if (!ok(taskCost(data_.J_ee, Minv_, data_.b, data_.Jdot_qd_ee, xdd_c, cfg_.Qt, cfg_.epsilon,
+                   cfg_.Qr, tau_ref, H, f))) {
+    faults |= kModelFailure;
+    finish(tau_brake, Mode::kDampedBraking, faults, now_s, command, report);
+    return;
+  }
+
+  // ---- 4. QP assembly: objective, torque box, joint-limit rows (eq. 12, 13 + braking).
+  problem_.H = H;
+  problem_.f = f;
+  {
+    Mat7<double> A7;
+    Vec7<double> lbA7, ubA7, lb, ub;
+    if (!ok(jointLimitRows(lim, q, qd, Minv_, data_.b, dt, A7, lbA7, ubA7, lb, ub))) {
+      faults |= kModelFailure;
+      finish(tau_brake, Mode::kDampedBraking, faults, now_s, command, report);
+      return;
+    }
+    problem_.lb = lb;
+    problem_.ub = ub;
+    problem_.A.topRows<kDof>() = A7;
+    problem_.lbA.head<kDof>() = lbA7;
+    problem_.ubA.head<kDof>() = ubA7;
+  }
+  problem_.A.row(kQpEnergyRow).setZero();
+  problem_.lbA(kQpEnergyRow) = -qp::kInf;
+  problem_.ubA(kQpEnergyRow) = qp::kInf;
+  problem_.cones[0] = qp::Cone<kQpVars, kQpConeDim>{};
+
+  // ---- 5. Obstacle: freshness, closest points, energy indicator (eq. 2-9).
+  const bool energy_on = cfg_.energy.variant != EnergyVariant::kNone;
+  bool fresh = false;
+  if (obs.valid) {
+    if (!obstacleContentOk(obs)) {
+      faults |= kObstacleInvalid;
+    } else if (!have_obstacle_ || obs.stamp_s > obstacle_stamp_s_) {
+      fresh = true;
+    }
+  }
+  if (fresh) {
+    have_obstacle_ = true;
+    obstacle_stamp_s_ = obs.stamp_s;
+    obstacle_fresh_at_s_ = now_s;
+    obstacle_.shape = obs.shape;
+    obstacle_.p0 = obs.position_m;
+    obstacle_.p1 = obs.shape == hal::ObstacleShape::kCapsule ? obs.segment_end_m : obs.position_m;
+    obstacle_.radius_m = obs.shape == hal::ObstacleShape::kBox ? 0.0 : obs.radius_m;
+    obstacle_.half_extents_m =
+        obs.shape == hal::ObstacleShape::kBox ? obs.half_extents_m : Vec3<double>::Zero();
+    obstacle_velocity_ = obs.has_velocity ? obs.velocity_m_s : Vec3<double>::Zero();
+  }
+  report.obstacle_known = have_obstacle_;
+  report.obstacle_fresh = fresh;
+  const double age = have_obstacle_ ? now_s - obstacle_fresh_at_s_ : now_s - start_s_;
+  report.obstacle_age_s = age;
+  if (energy_on && !fresh) faults |= kObstacleStale;
+  if (energy_on && (!have_obstacle_ || age > cfg_.obstacle_timeout_s)) {
+    // Never measured, or lost for too long: the worst-case obstacle may be anywhere.
+    faults |= kObstacleTimeout;
+    finish(tau_brake, Mode::kDampedBraking, faults, now_s, command, report);
+    return;
+  }
+
+  double v_obs_n = 0.0;  // n^T pdot_O
+  Row7<double> J_C = Row7<double>::Zero();
+  Mat3x7<double> J_v = Mat3x7<double>::Zero();
+  double m_eq = 0.0;
+  bool geometry_ok = false;
+  if (have_obstacle_) {
+    const Pose<double>& X7 = data_.body_pose[kDof];
+    CapsuleGeom ee;
+    ee.a = X7.p + X7.R * cfg_.ee_capsule_a_m;
+    ee.b = X7.p + X7.R * cfg_.ee_capsule_b_m;
+    ee.radius_m = cfg_.ee_radius_m;
+    ClosestPoints cp;
+    if (ok(closestPoints(ee, obstacle_, last_n_, cp))) {
+      geometry_ok = true;
+      last_n_ = cp.n;
+      report.d_measured_m = cp.d_m;
+      report.n = cp.n;
+      report.c_m = cp.c;
+      report.p_obstacle_m = cp.p;
+      Vec3<double> p_O_dot = obstacle_velocity_;
+      double d_used = cp.d_m;
+      if (!fresh) {
+        // Stale: the obstacle may have closed the distance at the worst-case speed since
+        // the last fresh measurement, and may be approaching at that speed now.
+        d_used -= cfg_.max_obstacle_speed_m_s * age;
+        p_O_dot = -cfg_.max_obstacle_speed_m_s * cp.n;
+      }
+      report.d_m = d_used;
+      if (cp.d_m < 0.0) faults |= kObstacleInsideRobot;
+      v_obs_n = cp.n.dot(p_O_dot);
+      Mat6x7<double> Jc6;
+      const Vec3<double> c_body = X7.R.transpose() * (cp.c - X7.p);
+      if (!ok(pointJacobian(model_, data_, kDof, c_body, Jc6))) {
+        geometry_ok = false;
+      } else {
+        J_v = Jc6.topRows<3>();
+        J_C = cp.n.transpose() * J_v;
+        if (!ok(equivalentMass(data_, J_C, m_eq))) {
+          // J_C ~ 0: C cannot move along n; any mass is "infinite". Use a huge mass so
+          // the row still bounds (the tiny) approach speed.
+          m_eq = 1e9;
+        }
+        report.m_eq_kg = m_eq;
+        report.v_m_s = approachVelocity(J_C, qd, v_obs_n);
+        report.S_J = signedEnergy(m_eq, report.v_m_s);
+        const EnergyLimit el = energyLimit(d_used, cfg_.energy);
+        report.energy_zone = el.zone;
+        report.E_lim_J = el.E_lim_J;
+        report.constraint_applies = el.applies;
+        if (el.applies) {
+          Status st = Status::kOk;
+          if (cfg_.energy.variant == EnergyVariant::kSignedDirectional) {
+            Row7<double> a;
+            double ub = 0.0;
+            st = signedEnergyRow(J_C, Minv_, qd, data_.b, v_obs_n, m_eq, el.E_lim_J, dt, a, ub);
+            if (ok(st)) {
+              problem_.A.row(kQpEnergyRow) = a;
+              problem_.ubA(kQpEnergyRow) = ub;
+            }
+          } else {
+            EnergyCone<kQpConeDim> cone;
+            st = cfg_.energy.variant == EnergyVariant::kPointKineticCone
+                     ? pointKineticCone(J_v, Minv_, qd, data_.b, p_O_dot, el.E_lim_J, dt, cone)
+                     : armKineticCone(data_.L, qd, data_.b, el.E_lim_J, dt, cone);
+            if (ok(st)) {
+              problem_.cones[0].F = cone.F;
+              problem_.cones[0].g = cone.g;
+              problem_.cones[0].c.setZero();
+              problem_.cones[0].d = cone.d;
+              problem_.cones[0].enabled = true;
+            }
+          }
+          if (!ok(st)) geometry_ok = false;
+        }
+      }
+    }
+  }
+  if (energy_on && !geometry_ok) {
+    faults |= kModelFailure;
+    finish(tau_brake, Mode::kDampedBraking, faults, now_s, command, report);
+    return;
+  }
+
+  // ---- 6. Solve.
+  const qp::SolveStatus qs = qp::solve(problem_, workspace_, solution_, settings_);
+  report.qp_solved = true;
+  report.solver_status = qs;
+  report.iterations = solution_.iterations;
+  report.objective = solution_.objective;
+  report.tau_qp_Nm = solution_.x;
+  if (qs == qp::SolveStatus::kInfeasible) faults |= kQpInfeasible;
+  if (qs == qp::SolveStatus::kIterationLimit) faults |= kQpIterationLimit;
+  if (qs == qp::SolveStatus::kInvalidInput) faults |= kQpInvalid;
+
+  // ---- 7. Accept the solver point only if it satisfies every hard constraint.
+  Vec7<double> tau = tau_brake;
+  Mode mode = Mode::kDampedBraking;
+  const bool point_ok =
+      (qs == qp::SolveStatus::kOptimal || qs == qp::SolveStatus::kIterationLimit) &&
+      pointSatisfiesConstraints(solution_.x);
+  if (point_ok) {
+    tau = solution_.x.cwiseMax(problem_.lb).cwiseMin(problem_.ub);
+    mode = qs == qp::SolveStatus::kOptimal ? Mode::kTracking : Mode::kTrackingBestPoint;
+  } else if (qs == qp::SolveStatus::kOptimal || qs == qp::SolveStatus::kIterationLimit) {
+    faults |= kQpSolutionRejected;
+  }
+
+  // ---- 8. Report at the applied torque (before the final clamp, which is a no-op
+  // for an accepted point; fallback torques are within limits by construction).
+  const double rel = cfg_.accept_tolerance;
+  const Eigen::Matrix<double, kQpRows, 1> Ax = problem_.A * tau;
+  for (int i = 0; i < kQpVars; ++i) {
+    if (std::fabs(tau(i) - problem_.lb(i)) <= tolFor(problem_.lb(i), rel) ||
+        std::fabs(tau(i) - problem_.ub(i)) <= tolFor(problem_.ub(i), rel))
+      ++report.active_bounds;
+  }
+  for (int r = 0; r < kQpRows; ++r) {
+    const bool act =
+        (std::isfinite(problem_.lbA(r)) &&
+         Ax(r) <= problem_.lbA(r) + tolFor(problem_.lbA(r), rel)) ||
+        (std::isfinite(problem_.ubA(r)) && Ax(r) >= problem_.ubA(r) - tolFor(problem_.ubA(r), rel));
+    if (act) {
+      ++report.active_rows;
+      if (r == kQpEnergyRow) report.constraint_binding = true;
+    }
+  }
+  if (problem_.cones[0].enabled) {
+    const qp::Cone<kQpVars, kQpConeDim>& k = problem_.cones[0];
+    const double lhs = (k.F * tau + k.g).norm();
+    report.predicted_energy_J = 0.5 * lhs * lhs;
+    if (lhs >= k.d - tolFor(k.d, rel)) {
+      ++report.active_cones;
+      report.constraint_binding = true;
+    }
+  }
+  if (geometry_ok) {
+    report.predicted_v_m_s = predictedApproachVelocity(J_C, Minv_, qd, data_.b, v_obs_n, tau, dt);
+    report.predicted_S_J = signedEnergy(m_eq, report.predicted_v_m_s);
+    if (!problem_.cones[0].enabled) report.predicted_energy_J = report.predicted_S_J;
+  }
+  finish(tau, mode, faults, now_s, command, report);
+}
+
+}  // namespace lwr::control
