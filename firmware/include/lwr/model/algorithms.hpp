@@ -1,0 +1,489 @@
+// Rigid-body algorithms on Model<S>/Data<S> (docs/api_contracts.md "Model").
+//
+// Formulation: every quantity is in WORLD (= base) coordinates, spatial vectors
+// taken at the world origin (Featherstone, "Rigid Body Dynamics Algorithms", 2008,
+// sections 2.x and 5.3/6.2 "absolute coordinates"). With that choice:
+//   - a joint motion axis is S_j = (z_j, o_j x z_j), z_j the world axis, o_j its origin;
+//   - velocities and accelerations propagate by plain sums (v_j = v_{j-1} + S_j q̇_j);
+//   - composite inertias are plain sums of link inertias (no frame transforms), so CRBA
+//     reduces to M_ij = S_i . (I^c_j S_j) for i <= j (RBDA eq. 6.11);
+//   - g_j = S_j . (I^c_j a_g) with a_g = (0, -gravity) (RBDA 5.3, gravity as a base
+//     acceleration), computed from the composites without a second recursion.
+// The 7-DOF chain, the single-axis joints and the pure-translation origins make the
+// forward kinematics two column updates of R per joint (see model.hpp).
+//
+// All loops are bounded by kDof at compile time. No heap, no exceptions.
+// Failing inputs (non-finite, out of the sanity bounds, bad body index) return a
+// Status and leave the outputs untouched (so they stay finite).
+#pragma once
+
+#include <cmath>
+
+#include "lwr/model/model.hpp"
+
+namespace lwr {
+
+// Non-deduced parameter: the Scalar is taken from Model/Data only, so Eigen expressions
+// (e.g. Vec7<double>::Zero()) can be passed where a vector is expected.
+template <typename T>
+struct NoDeduceT {
+  using type = T;
+};
+template <typename T>
+using NoDeduce = typename NoDeduceT<T>::type;
+
+namespace detail {
+
+template <typename Derived>
+[[nodiscard]] bool allFinite(const Eigen::MatrixBase<Derived>& x) {
+  for (int i = 0; i < x.rows(); ++i) {
+    for (int j = 0; j < x.cols(); ++j) {
+      if (!std::isfinite(x(i, j))) return false;
+    }
+  }
+  return true;
+}
+
+// q within the model's sanity bound (finite and |q| <= q_abs_max_rad).
+// Also rejects a model whose end-effector body index is out of range (kInvalidArgument).
+template <typename S>
+[[nodiscard]] Status checkPositions(const Model<S>& model, const Vec7<S>& q) {
+  if (model.ee_body < 0 || model.ee_body > kDof) return Status::kInvalidArgument;
+  if (!allFinite(q)) return Status::kNonFiniteInput;
+  for (int j = 0; j < kDof; ++j) {
+    if (std::abs(q(j)) > model.q_abs_max_rad) return Status::kOutOfRange;
+  }
+  return Status::kOk;
+}
+
+template <typename S>
+[[nodiscard]] Status checkVelocities(const Model<S>& model, const Vec7<S>& qd) {
+  if (!allFinite(qd)) return Status::kNonFiniteInput;
+  for (int j = 0; j < kDof; ++j) {
+    if (std::abs(qd(j)) > model.qd_abs_max_rad_s) return Status::kOutOfRange;
+  }
+  return Status::kOk;
+}
+
+// Forward kinematics: body_pose[0..7], world axes z_j, S_lin_j = o_j x z_j, ee_pose.
+// R_{j+1} = R_j Rot(e_k, s q_j): only the two columns orthogonal to the axis change.
+template <typename S>
+void kinematicsPass(const Model<S>& model, Data<S>& data, const Vec7<S>& q) {
+  data.body_pose[0].R.setIdentity();
+  data.body_pose[0].p.setZero();
+  for (int j = 0; j < kDof; ++j) {
+    const Pose<S>& parent = data.body_pose[j];
+    Pose<S>& child = data.body_pose[j + 1];
+    child.p = parent.p + parent.R * model.joint_origin_m[j];
+    const int k = model.axis_index[j];
+    const int a = (k + 1) % 3;  // e_k x e_a = e_b: Rot(e_k, t) e_a = c e_a + s e_b
+    const int b = (k + 2) % 3;
+    const S s = model.axis_sign[j] * std::sin(q(j));
+    const S c = std::cos(q(j));
+    child.R.col(k) = parent.R.col(k);
+    child.R.col(a) = c * parent.R.col(a) + s * parent.R.col(b);
+    child.R.col(b) = c * parent.R.col(b) - s * parent.R.col(a);
+    data.axis_w[j] = model.axis_sign[j] * child.R.col(k);
+    data.S_lin[j] = child.p.cross(data.axis_w[j]);
+  }
+  const Pose<S>& ee_body = data.body_pose[model.ee_body];
+  data.ee_pose.R = ee_body.R;
+  data.ee_pose.p = ee_body.p + ee_body.R * model.tool_offset_m;
+}
+
+// Spatial inertia of body j+1 about the world origin (needs kinematicsPass).
+// I_O = R I_c R^T + m ([c]x^T [c]x) = R I_c R^T + m (c.c 1 - c c^T)  (parallel axis).
+template <typename S>
+void linkInertiaWorld(const Model<S>& model, const Data<S>& data, int j, SpatialInertia<S>& out) {
+  const Pose<S>& X = data.body_pose[j + 1];
+  const S m = model.mass_kg[j];
+  const Vec3<S> c = X.p + X.R * model.com_m[j];
+  const Mat3<S> RI = X.R * model.inertia_com_kgm2[j];
+  // Symmetric product: compute the 6 distinct entries only.
+  for (int r = 0; r < 3; ++r) {
+    for (int col = r; col < 3; ++col) {
+      const S v = RI.row(r).dot(X.R.row(col)) - m * c(r) * c(col);
+      out.I(r, col) = v;
+      out.I(col, r) = v;
+    }
+  }
+  const S cc = m * c.squaredNorm();
+  out.I(0, 0) += cc;
+  out.I(1, 1) += cc;
+  out.I(2, 2) += cc;
+  out.m = m;
+  out.h = m * c;
+}
+
+// f = I (w, v): n = I_O w + h x v, f = m v - h x w  (RBDA eq. 2.63 at the origin).
+template <typename S>
+void inertiaTimesMotion(const SpatialInertia<S>& I, const Vec3<S>& w, const Vec3<S>& v, Vec3<S>& n,
+                        Vec3<S>& f) {
+  n = I.I * w + I.h.cross(v);
+  f = I.m * v - I.h.cross(w);
+}
+
+// RNEA in world coordinates (RBDA table 5.1, absolute form): velocities, the
+// acceleration a_j = a_{j-1} + S_j q̈_j + v_j x S_j q̇_j from a base acceleration
+// (a0_w, a0_o), link forces f_j = I_j a_j + v_j x* I_j v_j, and tau_j = S_j . sum_{k>=j} f_k.
+// Stores v, a (as propagated), f in data. Needs kinematicsPass.
+template <typename S>
+void rneaPass(const Model<S>& model, Data<S>& data, const Vec7<S>& qd, const Vec7<S>* qdd,
+              const Vec3<S>& a0_o, Vec7<S>& tau) {
+  Vec3<S> vw = Vec3<S>::Zero(), vo = Vec3<S>::Zero();
+  Vec3<S> aw = Vec3<S>::Zero(), ao = a0_o;
+  for (int j = 0; j < kDof; ++j) {
+    const Vec3<S> sw = data.axis_w[j] * qd(j);
+    const Vec3<S> so = data.S_lin[j] * qd(j);
+    vw += sw;
+    vo += so;
+    // Motion cross product v x (S q̇) = (w x sw, w x so + v x sw).
+    aw += vw.cross(sw);
+    ao += vw.cross(so) + vo.cross(sw);
+    if (qdd != nullptr) {
+      aw += data.axis_w[j] * (*qdd)(j);
+      ao += data.S_lin[j] * (*qdd)(j);
+    }
+    data.v_w[j] = vw;
+    data.v_o[j] = vo;
+    data.a_w[j] = aw;
+    data.a_o[j] = ao;
+    SpatialInertia<S> I;
+    linkInertiaWorld(model, data, j, I);
+    Vec3<S> hn, hf, an, af;
+    inertiaTimesMotion(I, vw, vo, hn, hf);  // momentum
+    inertiaTimesMotion(I, aw, ao, an, af);
+    // Force cross product v x* h = (w x hn + v x hf, w x hf).
+    data.f_n[j] = an + vw.cross(hn) + vo.cross(hf);
+    data.f_f[j] = af + vw.cross(hf);
+  }
+  Vec3<S> Fn = Vec3<S>::Zero(), Ff = Vec3<S>::Zero();
+  for (int j = kDof - 1; j >= 0; --j) {
+    Fn += data.f_n[j];
+    Ff += data.f_f[j];
+    tau(j) = data.axis_w[j].dot(Fn) + data.S_lin[j].dot(Ff);
+  }
+}
+
+// Composite inertias Ic[j] = sum_{k >= j} I_k (world origin, so a plain sum).
+template <typename S>
+void compositeInertias(const Model<S>& model, Data<S>& data) {
+  for (int j = kDof - 1; j >= 0; --j) {
+    linkInertiaWorld(model, data, j, data.Ic[j]);
+    if (j + 1 < kDof) {
+      data.Ic[j].m += data.Ic[j + 1].m;
+      data.Ic[j].h += data.Ic[j + 1].h;
+      data.Ic[j].I += data.Ic[j + 1].I;
+    }
+  }
+}
+
+// CRBA from the composites: F_j = Ic_j S_j, M_ij = M_ji = S_i . F_j, i <= j (RBDA eq. 6.11).
+template <typename S>
+void massFromComposites(Data<S>& data) {
+  for (int j = 0; j < kDof; ++j) {
+    Vec3<S> n, f;
+    inertiaTimesMotion(data.Ic[j], data.axis_w[j], data.S_lin[j], n, f);
+    for (int i = 0; i <= j; ++i) {
+      const S v = data.axis_w[i].dot(n) + data.S_lin[i].dot(f);
+      data.M(i, j) = v;
+      data.M(j, i) = v;
+    }
+  }
+}
+
+// g_j = S_j . (Ic_j a_g), a_g = (0, -gravity): n = h x (-g), f = -m g.
+template <typename S>
+void gravityFromComposites(const Model<S>& model, Data<S>& data) {
+  const Vec3<S> a0 = -model.gravity_m_s2;
+  for (int j = 0; j < kDof; ++j) {
+    const SpatialInertia<S>& I = data.Ic[j];
+    data.g(j) = data.axis_w[j].dot(I.h.cross(a0)) + data.S_lin[j].dot(I.m * a0);
+  }
+}
+
+}  // namespace detail
+
+// ---------------------------------------------------------------------------------------
+// Public API
+// ---------------------------------------------------------------------------------------
+
+// data.body_pose[0..7] and data.ee_pose (plus the world joint axes used by the Jacobians).
+template <typename S>
+[[nodiscard]] Status forwardKinematics(const Model<S>& model, Data<S>& data,
+                                       const NoDeduce<Vec7<S>>& q) {
+  const Status st = detail::checkPositions(model, q);
+  if (!ok(st)) return st;
+  detail::kinematicsPass(model, data, q);
+  return Status::kOk;
+}
+
+// Geometric Jacobian (6x7, linear rows first, base frame) of the point p_body (m, in
+// body `body`'s frame, body in 0..7) on body `body`. Needs forwardKinematics.
+// Column j (j < body): (z_j x (p - o_j); z_j); columns of joints not moving the body are 0.
+template <typename S>
+[[nodiscard]] Status pointJacobian(const Model<S>& model, const Data<S>& data, int body,
+                                   const NoDeduce<Vec3<S>>& p_body, NoDeduce<Mat6x7<S>>& J) {
+  (void)model;
+  if (body < 0 || body > kDof) return Status::kInvalidArgument;
+  if (!detail::allFinite(p_body)) return Status::kNonFiniteInput;
+  const Pose<S>& X = data.body_pose[body];
+  const Vec3<S> p = X.p + X.R * p_body;
+  J.setZero();
+  for (int j = 0; j < body; ++j) {
+    const Vec3<S>& z = data.axis_w[j];
+    J.template block<3, 1>(0, j) = z.cross(p - data.body_pose[j + 1].p);
+    J.template block<3, 1>(3, j) = z;
+  }
+  return Status::kOk;
+}
+
+// J̇ q̇ (linear first, base frame) of the point p_body on body `body`: the classical
+// acceleration of that point and the angular acceleration of the body for q̈ = 0.
+// Needs forwardKinematics. Deliberately a separate, classical (non-spatial) recursion
+// from the one in updateModel, so each checks the other:
+//   w_{j+1} = w_j + z_j q̇_j,  ẇ_{j+1} = ẇ_j + w_j x z_j q̇_j   (ż_j = w_j x z_j),
+//   a_{j+1} = a_j + ẇ_j x r_j + w_j x (w_j x r_j),  r_j = o_{j+1} - o_j (fixed in body j).
+template <typename S>
+[[nodiscard]] Status pointJdotQdot(const Model<S>& model, const Data<S>& data, int body,
+                                   const NoDeduce<Vec3<S>>& p_body, const NoDeduce<Vec7<S>>& qd,
+                                   NoDeduce<Vec6<S>>& out) {
+  if (body < 0 || body > kDof) return Status::kInvalidArgument;
+  if (!detail::allFinite(p_body)) return Status::kNonFiniteInput;
+  const Status st = detail::checkVelocities(model, qd);
+  if (!ok(st)) return st;
+  Vec3<S> w = Vec3<S>::Zero(), wd = Vec3<S>::Zero(), a = Vec3<S>::Zero();
+  for (int j = 0; j < body; ++j) {
+    const Vec3<S> r = data.body_pose[j + 1].p - data.body_pose[j].p;
+    a += wd.cross(r) + w.cross(w.cross(r));
+    const Vec3<S> zq = data.axis_w[j] * qd(j);
+    wd += w.cross(zq);
+    w += zq;
+  }
+  const Pose<S>& X = data.body_pose[body];
+  const Vec3<S> r = X.R * p_body;
+  out.template head<3>() = a + wd.cross(r) + w.cross(w.cross(r));
+  out.template tail<3>() = wd;
+  return Status::kOk;
+}
+
+// data.M by CRBA (also refreshes the kinematics).
+template <typename S>
+[[nodiscard]] Status computeMassMatrix(const Model<S>& model, Data<S>& data,
+                                       const NoDeduce<Vec7<S>>& q) {
+  const Status st = detail::checkPositions(model, q);
+  if (!ok(st)) return st;
+  detail::kinematicsPass(model, data, q);
+  detail::compositeInertias(model, data);
+  detail::massFromComposites(data);
+  return Status::kOk;
+}
+
+// data.g = g(q) (also refreshes the kinematics and composites).
+template <typename S>
+[[nodiscard]] Status computeGravity(const Model<S>& model, Data<S>& data,
+                                    const NoDeduce<Vec7<S>>& q) {
+  const Status st = detail::checkPositions(model, q);
+  if (!ok(st)) return st;
+  detail::kinematicsPass(model, data, q);
+  detail::compositeInertias(model, data);
+  detail::gravityFromComposites(model, data);
+  return Status::kOk;
+}
+
+// data.b = C(q, q̇) q̇ + g(q): RNEA with q̈ = 0 and the base accelerating at -gravity.
+template <typename S>
+[[nodiscard]] Status nonLinearEffects(const Model<S>& model, Data<S>& data,
+                                      const NoDeduce<Vec7<S>>& q, const NoDeduce<Vec7<S>>& qd) {
+  Status st = detail::checkPositions(model, q);
+  if (!ok(st)) return st;
+  st = detail::checkVelocities(model, qd);
+  if (!ok(st)) return st;
+  detail::kinematicsPass(model, data, q);
+  detail::rneaPass(model, data, qd, static_cast<const Vec7<S>*>(nullptr),
+                   Vec3<S>(-model.gravity_m_s2), data.b);
+  return Status::kOk;
+}
+
+// Inverse dynamics tau = M(q) q̈ + C(q, q̇) q̇ + g(q) by RNEA.
+template <typename S>
+[[nodiscard]] Status rnea(const Model<S>& model, Data<S>& data, const NoDeduce<Vec7<S>>& q,
+                          const NoDeduce<Vec7<S>>& qd, const NoDeduce<Vec7<S>>& qdd,
+                          NoDeduce<Vec7<S>>& tau) {
+  Status st = detail::checkPositions(model, q);
+  if (!ok(st)) return st;
+  st = detail::checkVelocities(model, qd);
+  if (!ok(st)) return st;
+  if (!detail::allFinite(qdd)) return Status::kNonFiniteInput;
+  detail::kinematicsPass(model, data, q);
+  detail::rneaPass(model, data, qd, &qdd, Vec3<S>(-model.gravity_m_s2), tau);
+  return Status::kOk;
+}
+
+// data.L, lower Cholesky factor of data.M (lower triangle of M is read). Fixed 7x7
+// loops. A non-positive or non-finite pivot returns kNotPositiveDefinite, sets
+// data.cholesky_ok = false and leaves data.L unchanged. NaN/Inf anywhere in the lower
+// triangle reaches some pivot, so it is caught too.
+template <typename S>
+[[nodiscard]] Status choleskyFactor(Data<S>& data) {
+  Mat7<S> L = Mat7<S>::Zero();
+  for (int j = 0; j < kDof; ++j) {
+    S d = data.M(j, j);
+    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
+    if (!(d > S(0)) || !std::isfinite(d)) {
+      data.cholesky_ok = false;
+      return Status::kNotPositiveDefinite;
+    }
+    const S ljj = std::sqrt(d);
+    L(j, j) = ljj;
+    const S inv = S(1) / ljj;
+    for (int i = j + 1; i < kDof; ++i) {
+      S v = data.M(i, j);
+      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
+      L(i, j) = v * inv;
+    }
+  }
+  data.L = L;
+  data.cholesky_ok = true;
+  return Status::kOk;
+}
+
+// out = M^{-1} rhs by forward/back substitution on L (L y = rhs, L^T out = y).
+// Precondition: data.cholesky_ok; otherwise out is set to zero (never garbage).
+template <typename S>
+void solveMassMatrix(const Data<S>& data, const NoDeduce<Vec7<S>>& rhs, NoDeduce<Vec7<S>>& out) {
+  if (!data.cholesky_ok) {
+    out.setZero();
+    return;
+  }
+  const Mat7<S>& L = data.L;
+  Vec7<S> y;
+  for (int i = 0; i < kDof; ++i) {
+    S v = rhs(i);
+    for (int k = 0; k < i; ++k) v -= L(i, k) * y(k);
+    y(i) = v / L(i, i);
+  }
+  for (int i = kDof - 1; i >= 0; --i) {
+    S v = y(i);
+    for (int k = i + 1; k < kDof; ++k) v -= L(k, i) * out(k);
+    out(i) = v / L(i, i);
+  }
+}
+
+// Equivalent mass along J_c (DESIGN eq. 2): m_eq = 1 / (J_c M^{-1} J_c^T), computed as
+// 1 / |L^{-1} J_c^T|^2 (one forward substitution, always >= 0 by construction).
+// Errors (m_eq unchanged): kNotPositiveDefinite if L is not valid, kNonFiniteInput if
+// J_c is not finite, kOutOfRange if J_c M^{-1} J_c^T is zero or so small that m_eq
+// overflows (J_c ~ 0: the point cannot move along n, m_eq unbounded).
+template <typename S>
+[[nodiscard]] Status equivalentMass(const Data<S>& data, const NoDeduce<Row7<S>>& J_c,
+                                    NoDeduce<S>& m_eq) {
+  if (!data.cholesky_ok) return Status::kNotPositiveDefinite;
+  if (!detail::allFinite(J_c)) return Status::kNonFiniteInput;
+  const Mat7<S>& L = data.L;
+  Vec7<S> y;
+  S inv_m = S(0);
+  for (int i = 0; i < kDof; ++i) {
+    S v = J_c(i);
+    for (int k = 0; k < i; ++k) v -= L(i, k) * y(k);
+    y(i) = v / L(i, i);
+    inv_m += y(i) * y(i);
+  }
+  if (!std::isfinite(inv_m)) return Status::kNonFiniteInput;
+  if (!(inv_m > S(0))) return Status::kOutOfRange;
+  const S m = S(1) / inv_m;
+  if (!std::isfinite(m)) return Status::kOutOfRange;
+  m_eq = m;
+  return Status::kOk;
+}
+
+// One tick: FK (body_pose, ee_pose), J_ee, Jdot_qd_ee, M (CRBA), L, b, g in a single
+// kinematic pass. The velocity-product RNEA (no gravity) gives both C q̇ and the spatial
+// bias acceleration of the end-effector body; g comes from the CRBA composites; b = C q̇ + g.
+// Non-finite q/q̇ -> kNonFiniteInput, beyond the sanity bounds -> kOutOfRange; in both cases
+// Data is untouched. kNotPositiveDefinite if the Cholesky factorisation fails.
+template <typename S>
+[[nodiscard]] Status updateModel(const Model<S>& model, Data<S>& data, const NoDeduce<Vec7<S>>& q,
+                                 const NoDeduce<Vec7<S>>& qd) {
+  Status st = detail::checkPositions(model, q);
+  if (!ok(st)) return st;
+  st = detail::checkVelocities(model, qd);
+  if (!ok(st)) return st;
+
+  detail::kinematicsPass(model, data, q);
+
+  // Link inertias about the world origin, shared by the RNEA and the CRBA composites.
+  SpatialInertia<S> Ilink[kDof];
+  for (int j = 0; j < kDof; ++j) detail::linkInertiaWorld(model, data, j, Ilink[j]);
+
+  // Velocity-product RNEA: C(q, q̇) q̇ with q̈ = 0 and no gravity.
+  Vec3<S> vw = Vec3<S>::Zero(), vo = Vec3<S>::Zero();
+  Vec3<S> aw = Vec3<S>::Zero(), ao = Vec3<S>::Zero();
+  for (int j = 0; j < kDof; ++j) {
+    const Vec3<S> sw = data.axis_w[j] * qd(j);
+    const Vec3<S> so = data.S_lin[j] * qd(j);
+    vw += sw;
+    vo += so;
+    aw += vw.cross(sw);
+    ao += vw.cross(so) + vo.cross(sw);
+    data.v_w[j] = vw;
+    data.v_o[j] = vo;
+    data.a_w[j] = aw;
+    data.a_o[j] = ao;
+    Vec3<S> hn, hf, an, af;
+    detail::inertiaTimesMotion(Ilink[j], vw, vo, hn, hf);
+    detail::inertiaTimesMotion(Ilink[j], aw, ao, an, af);
+    data.f_n[j] = an + vw.cross(hn) + vo.cross(hf);
+    data.f_f[j] = af + vw.cross(hf);
+  }
+
+  // Backward sweep: composites (CRBA), C q̇ and g together.
+  const Vec3<S> a_g = -model.gravity_m_s2;
+  Vec3<S> Fn = Vec3<S>::Zero(), Ff = Vec3<S>::Zero();
+  for (int j = kDof - 1; j >= 0; --j) {
+    data.Ic[j] = Ilink[j];
+    if (j + 1 < kDof) {
+      data.Ic[j].m += data.Ic[j + 1].m;
+      data.Ic[j].h += data.Ic[j + 1].h;
+      data.Ic[j].I += data.Ic[j + 1].I;
+    }
+    Fn += data.f_n[j];
+    Ff += data.f_f[j];
+    const Vec3<S>& z = data.axis_w[j];
+    const Vec3<S>& zo = data.S_lin[j];
+    const SpatialInertia<S>& Ic = data.Ic[j];
+    const S gj = z.dot(Ic.h.cross(a_g)) + zo.dot(Ic.m * a_g);
+    data.g(j) = gj;
+    data.b(j) = z.dot(Fn) + zo.dot(Ff) + gj;
+    Vec3<S> n, f;
+    detail::inertiaTimesMotion(Ic, z, zo, n, f);
+    for (int i = 0; i <= j; ++i) {
+      const S v = data.axis_w[i].dot(n) + data.S_lin[i].dot(f);
+      data.M(i, j) = v;
+      data.M(j, i) = v;
+    }
+  }
+
+  // End-effector Jacobian and bias acceleration (spatial -> classical at the tool point:
+  // p̈ = a_o + ẇ x p + w x (v_o + w x p), RBDA eq. 2.39-2.41 with q̈ = 0).
+  const int eb = model.ee_body;
+  const Vec3<S>& p = data.ee_pose.p;
+  data.J_ee.setZero();
+  for (int j = 0; j < eb; ++j) {
+    const Vec3<S>& z = data.axis_w[j];
+    data.J_ee.template block<3, 1>(0, j) = z.cross(p - data.body_pose[j + 1].p);
+    data.J_ee.template block<3, 1>(3, j) = z;
+  }
+  if (eb > 0) {
+    const Vec3<S>& w = data.v_w[eb - 1];
+    const Vec3<S> vp = data.v_o[eb - 1] + w.cross(p);
+    data.Jdot_qd_ee.template head<3>() = data.a_o[eb - 1] + data.a_w[eb - 1].cross(p) + w.cross(vp);
+    data.Jdot_qd_ee.template tail<3>() = data.a_w[eb - 1];
+  } else {
+    data.Jdot_qd_ee.setZero();
+  }
+
+  return choleskyFactor(data);
+}
+
+}  // namespace lwr
