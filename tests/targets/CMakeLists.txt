@@ -51,3 +51,10 @@ if(LWR_PLATFORM STREQUAL "cortex_m7")
   set_tests_properties(m7_heap_link_fails PROPERTIES LABELS "targets"
     PASS_REGULAR_EXPRESSION "undefined reference to `_sbrk'")
 endif()
+
+if(LWR_PLATFORM STREQUAL "host" OR LWR_PLATFORM STREQUAL "aarch64_linux")
+  if(TARGET lwr_hal_linux)
+    lwr_add_gtest(NAME test_linux_periodic_loop SOURCES test_linux_periodic_loop.cpp
+      LIBS lwr_hal_linux LABELS "targets" TIMEOUT 60)
+  endif()
+endif()

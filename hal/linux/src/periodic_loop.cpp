@@ -1,0 +1,142 @@
+// 1 kHz loop on absolute deadlines (see periodic_loop.hpp).
+#include "lwr/hal/linux/periodic_loop.hpp"
+
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include <cerrno>
+
+namespace lwr::hal::linux_rt {
+namespace {
+
+constexpr std::int64_t kNsPerS = 1'000'000'000;
+
+}  // namespace
+
+std::int64_t PosixMonotonicClock::nowNs() {
+  timespec ts{};
+  if (clock_gettime(CLOCK_MONOTONIC, &ts) != 0) {
+    failed_ = true;
+    return 0;
+  }
+  return static_cast<std::int64_t>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
+}
+
+bool PosixMonotonicClock::sleepUntilNs(std::int64_t deadline_ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(deadline_ns / kNsPerS);
+  ts.tv_nsec = static_cast<long>(deadline_ns % kNsPerS);
+  for (;;) {
+    const int rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+    if (rc == 0) return true;
+    if (rc != EINTR) {  // absolute sleep: simply retry after a signal
+      failed_ = true;
+      return false;
+    }
+  }
+}
+
+RealtimeStatus applyRealtime(const RealtimeRequest& request) {
+  RealtimeStatus status;
+  if (request.lock_memory) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+      status.memory_locked = true;
+    } else {
+      status.mlock_errno = errno;
+    }
+  }
+  if (request.fifo) {
+    sched_param param{};
+    const int lo = sched_get_priority_min(SCHED_FIFO);
+    const int hi = sched_get_priority_max(SCHED_FIFO);
+    int prio = request.fifo_priority;
+    prio = prio < lo ? lo : (prio > hi ? hi : prio);
+    param.sched_priority = prio;
+    if (sched_setscheduler(0, SCHED_FIFO, &param) == 0) {
+      status.fifo_granted = true;
+      status.fifo_priority = prio;
+    } else {
+      status.sched_errno = errno;
+    }
+  }
+  return status;
+}
+
+void releaseRealtime() {
+  (void)munlockall();
+  sched_param param{};
+  param.sched_priority = 0;
+  (void)sched_setscheduler(0, SCHED_OTHER, &param);
+}
+
+PeriodicTickSource::PeriodicTickSource(MonotonicClock& clock, std::int64_t period_ns)
+    : clock_(clock), period_ns_(period_ns > 0 ? period_ns : 1'000'000) {}
+
+hal::HalStatus PeriodicTickSource::waitNextTick(std::uint32_t& missed_ticks) {
+  missed_ticks = 0;
+  std::int64_t now = clock_.nowNs();
+  if (!started_) {
+    started_ = true;
+    next_deadline_ns_ = now + period_ns_;
+    last_.index = 0;
+  } else {
+    ++last_.index;
+  }
+  if (now > next_deadline_ns_) {
+    // Overrun: the grid points up to `now` are gone; skip to the next future one.
+    const std::int64_t late = (now - next_deadline_ns_) / period_ns_ + 1;
+    missed_ticks = late > 0xFFFFFFFF ? 0xFFFFFFFFU : static_cast<std::uint32_t>(late);
+    next_deadline_ns_ += late * period_ns_;
+  }
+  const bool slept = clock_.sleepUntilNs(next_deadline_ns_);
+  last_.deadline_ns = next_deadline_ns_;
+  last_.wake_ns = clock_.nowNs();
+  last_.missed_before = missed_ticks;
+  next_deadline_ns_ += period_ns_;
+  return slept ? hal::HalStatus::kOk : hal::HalStatus::kHardwareFault;
+}
+
+double PeriodicTickSource::nowSeconds() const {
+  return static_cast<double>(clock_.nowNs()) / static_cast<double>(kNsPerS);
+}
+
+LoopStats runPeriodicLoop(MonotonicClock& clock, const LoopConfig& config, StepFunction step,
+                          void* context) {
+  LoopStats stats;
+  PeriodicTickSource ticks(clock, config.period_ns);
+  std::uint32_t consecutive = 0;
+  for (;;) {
+    if (config.max_ticks != 0 && stats.ticks >= config.max_ticks) break;
+    std::uint32_t missed = 0;
+    if (ticks.waitNextTick(missed) != hal::HalStatus::kOk) {
+      stats.fault_flags |= kLoopFaultClockError;
+    }
+    // `missed` belongs to the previous step: it ran past its next deadline.
+    if (missed > 0) {
+      ++stats.overruns;
+      stats.missed_deadlines += missed;
+      ++consecutive;
+      if (consecutive > stats.max_consecutive_overruns)
+        stats.max_consecutive_overruns = consecutive;
+      if (consecutive >= config.overrun_fault_threshold) {
+        stats.fault_flags |= kLoopFaultDeadlineOverrun;
+      }
+    } else if (stats.ticks > 0) {
+      consecutive = 0;
+    }
+    const TickInfo& tick = ticks.lastTick();
+    const std::int64_t latency = tick.wake_ns - tick.deadline_ns;
+    if (latency > stats.max_wake_latency_ns) stats.max_wake_latency_ns = latency;
+    if (config.stop_on_fault && stats.fault_flags != kLoopFaultNone) break;
+
+    const bool keep_going = step(context, tick, stats.fault_flags);
+    ++stats.ticks;
+    const std::int64_t duration = clock.nowNs() - tick.wake_ns;
+    if (duration > stats.max_step_ns) stats.max_step_ns = duration;
+    if (!keep_going) break;
+  }
+  return stats;
+}
+
+}  // namespace lwr::hal::linux_rt
