@@ -18,6 +18,22 @@ target_compile_definitions(lwr_sim_core PUBLIC dIDEDOUBLE
 target_compile_options(lwr_sim_core PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(lwr_sim_core PUBLIC PkgConfig::ODE tinyxml2::tinyxml2)
 
+# The HAL backend, the controller adapter and the runner need the firmware controller.
+if(NOT EXISTS ${LWR_ROOT}/firmware/include/lwr/control/controller.hpp)
+  message(STATUS "host_sim: no controller yet, building the plant only")
+  return()
+endif()
+add_library(lwr_sim STATIC
+  src/sim_hardware.cpp
+  src/controller_adapter.cpp
+  src/runner.cpp)
+target_compile_options(lwr_sim PRIVATE -Wall -Wextra)
+target_link_libraries(lwr_sim PUBLIC lwr_sim_core lwr_hal_interfaces lwr_firmware)
+
+add_executable(lwr_sim_cli src/main.cpp)
+set_target_properties(lwr_sim_cli PROPERTIES OUTPUT_NAME lwr_sim)
+target_link_libraries(lwr_sim_cli PRIVATE lwr_sim)
+
 # Other host_sim parts (e.g. fault injection) bring their own CMakeLists.txt.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/faults/CMakeLists.txt)
   add_subdirectory(faults)

@@ -364,6 +364,15 @@ Pose3 OdeWorld::linkPose(int link) const {
   return out;
 }
 
+Eigen::Vector3d OdeWorld::pointVelocity(int link, const Eigen::Vector3d& p_link_m) const {
+  if (link <= 0) return Eigen::Vector3d::Zero();
+  const UrdfInertial& in = chain_.inertials[link];
+  const Eigen::Vector3d pb = in.com_R.transpose() * (p_link_m - in.com_m);
+  dVector3 v;
+  dBodyGetRelPointVel(impl_->bodies[link - 1], pb.x(), pb.y(), pb.z(), v);
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
 double OdeWorld::kineticEnergyJ() const {
   double e = 0.0;
   for (int i = 0; i < 7; ++i) {

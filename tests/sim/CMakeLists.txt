@@ -4,3 +4,5 @@ if(NOT LWR_PLATFORM STREQUAL "host" OR NOT TARGET lwr_sim_core)
 endif()
 
 lwr_add_gtest(NAME sim_plant_test SOURCES test_plant.cpp LIBS lwr_sim_core LABELS sim)
+lwr_add_gtest(NAME sim_plant_vs_model_test SOURCES test_plant_vs_model.cpp
+  LIBS lwr_sim_core lwr_firmware_headers LABELS sim)

@@ -93,6 +93,8 @@ class OdeWorld {
   void setTime(double t) { time_s_ = t; }
 
   Pose3 linkPose(int link) const;  // link frame in the world; 0 = link_0
+  // World velocity of a point fixed in a link (coordinates in the link frame).
+  Eigen::Vector3d pointVelocity(int link, const Eigen::Vector3d& p_link_m) const;
   int numObstacles() const { return static_cast<int>(cfg_.obstacles.size()); }
   const ObstacleSpec& obstacle(int k) const { return cfg_.obstacles[k]; }
   Eigen::Vector3d obstaclePosition(int k) const { return cfg_.obstacles[k].positionAt(time_s_); }

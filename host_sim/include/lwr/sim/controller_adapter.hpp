@@ -1,0 +1,36 @@
+// Maps a scenario onto the firmware controller's configuration (the controller itself is
+// firmware/include/lwr/control/controller.hpp; nothing of it is re-implemented here) and
+// derives the plant's collision geometry from the same configuration, so the ODE world
+// and the controller agree on the end-effector capsule.
+#pragma once
+
+#include "lwr/control/controller.hpp"
+#include "lwr/sim/scenario.hpp"
+
+namespace lwr::sim {
+
+struct ControllerSetup {
+  control::ControllerConfig config;
+  control::TrajectoryParams trajectory;
+  bool energy_constraint = false;
+};
+
+// Reads [controller] (strict: unknown keys and bad values are ParseError "file:line: ...")
+// and the scenario's trajectory. Call rejectUnusedKeys(sc.doc) afterwards.
+ControllerSetup buildControllerSetup(const Scenario& sc);
+
+// Plant collision geometry: link capsules between successive joint origins (radius from
+// [sim] link_radius_m, 0 = none) and the controller's end-effector capsule on link_7.
+ArmGeometry armGeometryFor(const control::ControllerConfig& cfg, const UrdfChain& chain,
+                           double link_radius_m);
+
+// Loads a scenario file completely (scenario + controller keys + unknown-key check).
+struct LoadedScenario {
+  Scenario scenario;
+  ControllerSetup setup;
+  double link_radius_m = 0.06;
+};
+LoadedScenario loadFullScenario(const std::string& path);
+LoadedScenario parseFullScenario(const std::string& text, const std::string& file);
+
+}  // namespace lwr::sim

@@ -1,0 +1,34 @@
+// Scenario runner: builds the ODE world and the firmware controller for a scenario, runs
+// them in lock-step at 1 kHz through the HAL backend, and writes per scenario
+//   <out>/<name>/log.csv       one row per tick (columns: docs/scenarios.md "Outputs")
+//   <out>/<name>/summary.json  the scenario's figures (keys: docs/scenarios.md)
+//   <out>/<name>/replay.txt    optional replay trace (format: docs/scenarios.md "Replay trace")
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "lwr/sim/controller_adapter.hpp"
+
+namespace lwr::sim {
+
+struct RunOptions {
+  std::string out_dir;  // empty: nothing written (figures only in the result)
+  bool write_csv = true;
+  bool write_replay = false;
+  double duration_override_s = -1.0;  // > 0: run this long instead of the file's duration_s
+};
+
+struct RunResult {
+  std::string name;
+  std::string file;
+  // Figures in a fixed order (the keys of summary.json; NaN is written as null).
+  std::vector<std::pair<std::string, double>> figures;
+  double get(const std::string& key) const;  // NaN if absent
+  std::string toJson() const;
+};
+
+RunResult runScenario(const LoadedScenario& sc, const UrdfChain& chain, const RunOptions& opt);
+
+}  // namespace lwr::sim

@@ -1,0 +1,149 @@
+#include "lwr/sim/controller_adapter.hpp"
+
+#include <fstream>
+#include <sstream>
+
+namespace lwr::sim {
+
+namespace {
+
+Vec6<double> vec6OrScalar(const TomlReader& r, const std::string& key, const Vec6<double>& def) {
+  if (!r.has(key)) return def;
+  const TomlValue& v = r.raw(key);
+  if (v.type == TomlValue::Type::kNumber) return Vec6<double>::Constant(v.number);
+  const std::vector<double> x = r.numbers(key, 6);
+  Vec6<double> out;
+  for (int i = 0; i < 6; ++i) out[i] = x[i];
+  return out;
+}
+
+Vec3<double> vec3Or(const TomlReader& r, const std::string& key, const Vec3<double>& def) {
+  if (!r.has(key)) return def;
+  const std::vector<double> x = r.numbers(key, 3);
+  return Vec3<double>(x[0], x[1], x[2]);
+}
+
+double nonNegative(const TomlReader& r, const std::string& key, double def) {
+  const double v = r.number(key, def);
+  if (!(v >= 0.0)) r.fail(key, "must be >= 0");
+  return v;
+}
+
+}  // namespace
+
+ControllerSetup buildControllerSetup(const Scenario& sc) {
+  ControllerSetup s;
+  control::ControllerConfig& c = s.config;
+  c.dt_s = sc.world.control_dt_s;
+  const TomlTable* t = sc.doc.find("controller");
+  static const TomlTable kEmpty{"controller", 1, {}, {}};
+  TomlReader r(sc.doc, t != nullptr ? *t : kEmpty);
+  s.energy_constraint = r.boolean("energy_constraint", false);
+  const std::string variant = r.string("variant", "signed_directional");
+  using control::EnergyVariant;
+  EnergyVariant v = EnergyVariant::kSignedDirectional;
+  if (variant == "signed_directional") {
+    v = EnergyVariant::kSignedDirectional;
+  } else if (variant == "point_cone") {
+    v = EnergyVariant::kPointKineticCone;
+  } else if (variant == "arm_cone") {
+    v = EnergyVariant::kArmKineticCone;
+  } else {
+    r.fail("variant", "expected \"signed_directional\", \"point_cone\" or \"arm_cone\"");
+  }
+  c.energy.variant = s.energy_constraint ? v : EnergyVariant::kNone;
+  c.energy.E_safe_J = nonNegative(r, "E_safe_J", c.energy.E_safe_J);
+  c.energy.k_N = nonNegative(r, "k_N", c.energy.k_N);
+  c.energy.d_safe_m = nonNegative(r, "d_safe_m", c.energy.d_safe_m);
+  c.energy.d_max_m = nonNegative(r, "d_max_m", c.energy.d_max_m);
+  if (c.energy.d_max_m < c.energy.d_safe_m) r.fail("d_max_m", "must be >= d_safe_m");
+  c.gains.kp = vec6OrScalar(r, "kp", c.gains.kp);
+  c.gains.kd = vec6OrScalar(r, "kd", c.gains.kd);
+  c.Qt = vec6OrScalar(r, "task_weight", c.Qt);
+  c.epsilon = nonNegative(r, "epsilon", c.epsilon);
+  c.regularize_to_damped_gravity =
+      r.boolean("regularize_to_damped_gravity", c.regularize_to_damped_gravity);
+  c.null_damping_1_s = nonNegative(r, "null_damping_1_s", c.null_damping_1_s);
+  c.brake_damping_1_s = nonNegative(r, "brake_damping_1_s", c.brake_damping_1_s);
+  c.max_obstacle_speed_m_s = nonNegative(r, "max_obstacle_speed_m_s", c.max_obstacle_speed_m_s);
+  const std::string lm = r.string("limit_mode", "braking");
+  if (lm == "braking") {
+    c.limits.mode = control::LimitMode::kBraking;
+  } else if (lm == "one_step") {
+    c.limits.mode = control::LimitMode::kOneStep;
+  } else {
+    r.fail("limit_mode", "expected \"braking\" or \"one_step\"");
+  }
+  if (r.has("brake_decel_rad_s2")) {
+    const std::vector<double> a = r.numbers("brake_decel_rad_s2", 7);
+    for (int i = 0; i < 7; ++i) {
+      if (!(a[i] > 0.0)) r.fail("brake_decel_rad_s2", "must be > 0");
+      c.limits.brake_decel_rad_s2[i] = a[i];
+    }
+  }
+  c.ee_capsule_a_m = vec3Or(r, "ee_capsule_a_m", c.ee_capsule_a_m);
+  c.ee_capsule_b_m = vec3Or(r, "ee_capsule_b_m", c.ee_capsule_b_m);
+  c.ee_radius_m = nonNegative(r, "ee_radius_m", c.ee_radius_m);
+
+  control::TrajectoryParams& tp = s.trajectory;
+  const TrajectorySpec& ts = sc.trajectory;
+  tp.num_waypoints = static_cast<int>(ts.waypoints.size());
+  for (int i = 0; i < tp.num_waypoints; ++i) {
+    tp.position_m[i] = ts.waypoints[i].position_m;
+    tp.rotation[i] = ts.waypoints[i].R;
+    tp.segment_duration_s[i] = ts.segment_duration_s[i];
+  }
+  tp.dwell_s = ts.dwell_s;
+  tp.approach_duration_s = ts.approach_duration_s;
+  return s;
+}
+
+ArmGeometry armGeometryFor(const control::ControllerConfig& cfg, const UrdfChain& chain,
+                           double link_radius_m) {
+  ArmGeometry g;
+  if (link_radius_m > 0.0) {
+    // link_i spans from its own origin to the next joint's origin (link_0: the base).
+    for (int i = 0; i < 7; ++i) {
+      CapsuleSpec c;
+      c.link = i;
+      c.p0_m = Eigen::Vector3d::Zero();
+      c.p1_m = chain.joints[i].origin_xyz_m;
+      c.radius_m = link_radius_m;
+      g.capsules.push_back(c);
+    }
+  }
+  CapsuleSpec ee;  // the controller's end-effector capsule (obstacle_geometry.hpp)
+  ee.link = 7;
+  ee.p0_m = cfg.ee_capsule_a_m;
+  ee.p1_m = cfg.ee_capsule_b_m;
+  ee.radius_m = cfg.ee_radius_m;
+  if ((ee.p1_m - ee.p0_m).norm() < 1e-9) {
+    g.spheres.push_back(SphereSpec{7, ee.p0_m, ee.radius_m});
+  } else {
+    g.capsules.push_back(ee);
+  }
+  return g;
+}
+
+LoadedScenario parseFullScenario(const std::string& text, const std::string& file) {
+  LoadedScenario out;
+  out.scenario = parseScenario(text, file);
+  out.setup = buildControllerSetup(out.scenario);
+  if (const TomlTable* sim = out.scenario.doc.find("sim")) {
+    TomlReader r(out.scenario.doc, *sim);
+    out.link_radius_m = r.number("link_radius_m", out.link_radius_m);
+    if (!(out.link_radius_m >= 0.0)) r.fail("link_radius_m", "must be >= 0");
+  }
+  rejectUnusedKeys(out.scenario.doc);
+  return out;
+}
+
+LoadedScenario loadFullScenario(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ParseError(path + ":0: cannot open file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parseFullScenario(ss.str(), path);
+}
+
+}  // namespace lwr::sim
