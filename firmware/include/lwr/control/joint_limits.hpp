@@ -19,9 +19,11 @@
 // and it implies q+ <= q_max. It is recursively feasible: if u_k = u_max(k) then
 // u_{k+1} = u_k - a dt satisfies the next bound with equality (see tests), so a joint
 // that can decelerate at a_i (a_i * M_ii + |b_i| within tau_max) never makes the QP
-// infeasible through its limit rows. Beyond the limit (D' <= 0, e.g. after a fault) the
-// bound is u_max = return_gain * D' < 0 (move back at a speed proportional to the
-// overshoot). The lower limit is the mirror image.
+// infeasible through its limit rows. When D' <= 0 the bound is
+// u_max = max(2 D'/dt, -a dt + return_gain D'): on the last tick of a stop (tiny D') this
+// is the exact one-step condition q+ <= q_max (needs at most ~2 a, so choose a_i at most
+// half of what the joint can really do); after a real overshoot (a fault) it asks to move
+// back at a speed that grows with the overshoot. The lower limit is the mirror image.
 #pragma once
 
 #include <cmath>
@@ -66,7 +68,12 @@ inline JointLimitParams defaultJointLimits() {
 inline double brakingVelocityBound(double dist_rad, double qd_rad_s, double dt_s, double a_rad_s2,
                                    double return_gain_1_s) {
   const double d_prime = dist_rad - 0.5 * dt_s * qd_rad_s;
-  if (d_prime <= 0.0) return return_gain_1_s * d_prime;
+  if (d_prime <= 0.0) {
+    // Last tick of a stop (|D'| < dt qd / 2): q+ <= q_max needs u <= 2 D' / dt, which
+    // costs at most ~2 a of deceleration. A real overshoot (after a fault): come back
+    // slowly, at most a dt + return_gain |D'| per tick.
+    return std::fmax(2.0 * d_prime / dt_s, -a_rad_s2 * dt_s + return_gain_1_s * d_prime);
+  }
   const double adt = a_rad_s2 * dt_s;
   return 0.5 * (-adt + std::sqrt(adt * adt + 8.0 * a_rad_s2 * d_prime));
 }

@@ -1,0 +1,163 @@
+// Energy indicator and constraints (eq. 2-9, 14, 15) vs brute-force evaluation.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <random>
+
+#include "control_test_helpers.hpp"
+#include "lwr/control/energy_constraint.hpp"
+
+using namespace lwr;
+using namespace lwr::control;
+
+namespace {
+struct EnergySetup {
+  Mat7<double> M, Minv, L;
+  Mat3x7<double> Jv;
+  Vec3<double> n;
+  Row7<double> JC;
+  Vec7<double> qd, b;
+  double m_eq;
+};
+EnergySetup randomSetup(std::mt19937& rng) {
+  EnergySetup s;
+  s.M = test::randomSpd(rng, 0.05, 3.0);
+  s.Minv = s.M.inverse();
+  s.L = s.M.llt().matrixL();
+  s.Jv = test::randomMatrix<3, 7>(rng, 0.5);
+  s.n = test::randomMatrix<3, 1>(rng).normalized();
+  s.JC = s.n.transpose() * s.Jv;
+  s.qd = test::randomMatrix<7, 1>(rng, 1.0);
+  s.b = test::randomMatrix<7, 1>(rng, 20.0);
+  s.m_eq = 1.0 / (s.JC * s.Minv * s.JC.transpose())(0, 0);  // eq. 2, independent of L
+  return s;
+}
+}  // namespace
+
+TEST(EnergyConstraint, LimitInEachZone) {
+  EnergyParams p;  // E_safe 0.01 J, k 0.44 N, d_safe 0.8 m, d_max 1.5 m
+  EnergyLimit e = energyLimit(2.0, p);
+  EXPECT_FALSE(e.applies);
+  EXPECT_EQ(e.zone, 0);
+  e = energyLimit(1.5, p);  // boundary belongs to the transition zone
+  EXPECT_TRUE(e.applies);
+  EXPECT_NEAR(e.E_lim_J, 0.01 + 0.44 * 0.7, 1e-15);
+  e = energyLimit(1.0, p);
+  EXPECT_EQ(e.zone, 1);
+  EXPECT_NEAR(e.E_lim_J, 0.01 + 0.44 * 0.2, 1e-15);
+  e = energyLimit(0.8, p);
+  EXPECT_NEAR(e.E_lim_J, 0.01, 1e-15);
+  e = energyLimit(0.3, p);
+  EXPECT_EQ(e.zone, 2);
+  EXPECT_DOUBLE_EQ(e.E_lim_J, 0.01);
+  e = energyLimit(-0.1, p);  // penetration
+  EXPECT_DOUBLE_EQ(e.E_lim_J, 0.01);
+  e = energyLimit(std::nan(""), p);  // unknown distance: worst case
+  EXPECT_TRUE(e.applies);
+  EXPECT_DOUBLE_EQ(e.E_lim_J, 0.01);
+  p.variant = EnergyVariant::kNone;
+  EXPECT_FALSE(energyLimit(0.1, p).applies);
+}
+
+TEST(EnergyConstraint, SignedEnergyAndMaxVelocity) {
+  EXPECT_DOUBLE_EQ(signedEnergy(2.0, 0.5), 0.25);
+  EXPECT_DOUBLE_EQ(signedEnergy(2.0, -0.5), -0.25);
+  EXPECT_DOUBLE_EQ(maxApproachVelocity(0.25, 2.0), 0.5);
+  EXPECT_DOUBLE_EQ(maxApproachVelocity(-0.25, 2.0), -0.5);
+  EXPECT_DOUBLE_EQ(maxApproachVelocity(0.0, 2.0), 0.0);
+}
+
+// Row satisfied <=> S+ = 1/2 sign(v+) m_eq v+^2 <= E_lim evaluated by brute force.
+TEST(EnergyConstraint, SignedRowEqualsBruteForceEnergyOfThePrediction) {
+  std::mt19937 rng(23);
+  const double dt = 1e-3;
+  int allowed = 0, refused = 0, away = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const EnergySetup s = randomSetup(rng);
+    const double v_obs = 0.3 * (trial % 3 - 1);  // n^T pdot_O
+    const double E = trial % 5 == 0 ? 0.0 : 0.05 * (trial % 7);
+    Row7<double> a;
+    double ub;
+    ASSERT_EQ(signedEnergyRow(s.JC, s.Minv, s.qd, s.b, v_obs, s.m_eq, E, dt, a, ub), Status::kOk);
+    for (int k = 0; k < 30; ++k) {
+      const Vec7<double> tau = test::randomMatrix<7, 1>(rng, 60.0);
+      const Vec7<double> qd_next = s.qd + dt * s.M.lu().solve(tau - s.b);  // eq. 13
+      const double v_next = s.n.dot(s.Jv * qd_next) - v_obs;               // eq. 14
+      const double S_next = signedEnergy(s.m_eq, v_next);                  // eq. 8
+      const bool row_ok = a.dot(tau) <= ub;
+      if (std::fabs(S_next - E) > 1e-9) EXPECT_EQ(row_ok, S_next <= E);
+      (row_ok ? allowed : refused)++;
+      if (row_ok && v_next < -1.0) ++away;
+    }
+  }
+  EXPECT_GT(allowed, 500);
+  EXPECT_GT(refused, 500);
+  EXPECT_GT(away, 100);
+}
+
+TEST(EnergyConstraint, MovingAwayIsNeverLimitedAndApproachIsCappedExactly) {
+  std::mt19937 rng(29);
+  const double dt = 1e-3, E = 0.02;
+  const EnergySetup s = randomSetup(rng);
+  Row7<double> a;
+  double ub;
+  ASSERT_EQ(signedEnergyRow(s.JC, s.Minv, s.qd, s.b, 0.0, s.m_eq, E, dt, a, ub), Status::kOk);
+  // Torque direction that changes v+ fastest: tau = tau0 + alpha * a^T.
+  const Vec7<double> dir = a.transpose().normalized();
+  auto vnext = [&](const Vec7<double>& tau) {
+    return predictedApproachVelocity(s.JC, s.Minv, s.qd, s.b, 0.0, tau, dt);
+  };
+  // Boundary torque: a tau = ub exactly -> v+ = sqrt(2 E / m_eq).
+  const Vec7<double> tau_b = dir * (ub / a.dot(dir));
+  EXPECT_NEAR(vnext(tau_b), std::sqrt(2 * E / s.m_eq), 1e-9);
+  EXPECT_NEAR(signedEnergy(s.m_eq, vnext(tau_b)), E, 1e-9);
+  // Moving away at any speed is allowed.
+  for (double speed : {0.1, 1.0, 10.0, 100.0}) {
+    const double alpha = (-speed - vnext(Vec7<double>::Zero())) / (dt * s.JC.dot(s.Minv * dir));
+    const Vec7<double> tau = alpha * dir;
+    EXPECT_NEAR(vnext(tau), -speed, 1e-6 * speed);
+    EXPECT_LE(a.dot(tau), ub);
+  }
+  // E_lim < 0 forces a retreat at sqrt(-2E/m_eq).
+  ASSERT_EQ(signedEnergyRow(s.JC, s.Minv, s.qd, s.b, 0.0, s.m_eq, -E, dt, a, ub), Status::kOk);
+  const Vec7<double> tau_n = dir * (ub / a.dot(dir));
+  EXPECT_NEAR(vnext(tau_n), -std::sqrt(2 * E / s.m_eq), 1e-9);
+}
+
+TEST(EnergyConstraint, PointConeEqualsKineticEnergyOfThePoint) {
+  std::mt19937 rng(31);
+  const double dt = 1e-3;
+  for (int trial = 0; trial < 100; ++trial) {
+    const EnergySetup s = randomSetup(rng);
+    const Vec3<double> pO = test::randomMatrix<3, 1>(rng, 0.5);
+    EnergyCone<7> cone;
+    ASSERT_EQ(pointKineticCone(s.Jv, s.Minv, s.qd, s.b, pO, 0.3, dt, cone), Status::kOk);
+    EXPECT_NEAR(cone.d, std::sqrt(0.6), 1e-15);
+    const Mat3<double> Lambda = (s.Jv * s.Minv * s.Jv.transpose()).inverse();
+    for (int k = 0; k < 10; ++k) {
+      const Vec7<double> tau = test::randomMatrix<7, 1>(rng, 60.0);
+      const Vec3<double> w = s.Jv * (s.qd + dt * s.M.lu().solve(tau - s.b)) - pO;
+      const double E_brute = 0.5 * w.dot(Lambda * w);
+      const double r = (cone.F * tau + cone.g).norm();
+      EXPECT_NEAR(0.5 * r * r, E_brute, 1e-9 * (1 + E_brute));
+    }
+    EXPECT_EQ(cone.F.bottomRows<4>().norm(), 0.0);
+  }
+}
+
+TEST(EnergyConstraint, ArmConeEqualsKineticEnergyOfTheArm) {
+  std::mt19937 rng(37);
+  const double dt = 1e-3;
+  for (int trial = 0; trial < 100; ++trial) {
+    const EnergySetup s = randomSetup(rng);
+    EnergyCone<7> cone;
+    ASSERT_EQ(armKineticCone(s.L, s.qd, s.b, 0.2, dt, cone), Status::kOk);
+    for (int k = 0; k < 10; ++k) {
+      const Vec7<double> tau = test::randomMatrix<7, 1>(rng, 60.0);
+      const Vec7<double> qdn = s.qd + dt * s.M.lu().solve(tau - s.b);
+      const double E_brute = 0.5 * qdn.dot(s.M * qdn);
+      const double r = (cone.F * tau + cone.g).norm();
+      EXPECT_NEAR(0.5 * r * r, E_brute, 1e-9 * (1 + E_brute));
+    }
+  }
+}

@@ -1,0 +1,132 @@
+// Closest points vs sampled brute force; degenerate and penetrating cases.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "control_test_helpers.hpp"
+#include "lwr/control/obstacle_geometry.hpp"
+
+using namespace lwr;
+using namespace lwr::control;
+
+namespace {
+
+// Independent distance from a point to each obstacle's solid (0 inside).
+double pointToObstacle(const ObstacleGeom& o, const Vec3<double>& x, int samples) {
+  if (o.shape == hal::ObstacleShape::kSphere) return std::fmax((x - o.p0).norm() - o.radius_m, 0.0);
+  if (o.shape == hal::ObstacleShape::kCapsule) {
+    double best = 1e300;
+    for (int k = 0; k <= samples; ++k) {
+      const Vec3<double> s = o.p0 + (double(k) / samples) * (o.p1 - o.p0);
+      best = std::fmin(best, (x - s).norm());
+    }
+    return std::fmax(best - o.radius_m, 0.0);
+  }
+  Vec3<double> d;
+  for (int i = 0; i < 3; ++i)
+    d(i) = std::fmax(std::fabs(x(i) - o.p0(i)) - o.half_extents_m(i), 0.0);
+  return d.norm();
+}
+
+double bruteForce(const CapsuleGeom& r, const ObstacleGeom& o, int samples) {
+  double best = 1e300;
+  for (int k = 0; k <= samples; ++k) {
+    const Vec3<double> x = r.a + (double(k) / samples) * (r.b - r.a);
+    best = std::fmin(best, pointToObstacle(o, x, samples));
+  }
+  return best - r.radius_m;
+}
+
+ObstacleGeom randomObstacle(std::mt19937& rng, int shape) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  ObstacleGeom o;
+  o.shape = static_cast<hal::ObstacleShape>(shape);
+  o.p0 = test::randomMatrix<3, 1>(rng, 0.5);
+  o.p1 = o.p0 + test::randomMatrix<3, 1>(rng, 0.3);
+  o.radius_m = 0.1 * u(rng);
+  o.half_extents_m = Vec3<double>(0.05 + 0.2 * u(rng), 0.05 + 0.2 * u(rng), 0.05 + 0.2 * u(rng));
+  if (o.shape == hal::ObstacleShape::kBox) o.radius_m = 0.0;
+  return o;
+}
+
+}  // namespace
+
+TEST(ObstacleGeometry, DistanceMatchesSampledBruteForce) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int samples = 1500;
+  for (int shape = 0; shape < 3; ++shape) {
+    int separated = 0;
+    for (int trial = 0; trial < 60; ++trial) {
+      CapsuleGeom r;
+      r.a = test::randomMatrix<3, 1>(rng, 0.8);
+      r.b = r.a + test::randomMatrix<3, 1>(rng, 0.2);
+      r.radius_m = 0.05 * u(rng);
+      const ObstacleGeom o = randomObstacle(rng, shape);
+      ClosestPoints cp;
+      ASSERT_EQ(closestPoints(r, o, Vec3<double>::UnitZ(), cp), Status::kOk);
+      const double brute = bruteForce(r, o, samples);
+      if (brute > 0.0) {
+        ++separated;
+        // Sampling can only over-estimate the distance; the resolution bounds the excess.
+        EXPECT_LE(cp.d_m, brute + 1e-9) << "shape " << shape;
+        EXPECT_GE(cp.d_m, brute - 2.0 / samples) << "shape " << shape;
+        // C on the robot surface, P on the obstacle surface, n = (P - C)/|P - C|, d = |P - C|.
+        EXPECT_NEAR((cp.p - cp.c).norm(), cp.d_m, 1e-9);
+        EXPECT_LT((cp.n - (cp.p - cp.c).normalized()).norm(), 1e-6);
+        EXPECT_NEAR(pointToObstacle(o, cp.p, 4000), 0.0, 1e-3);
+        EXPECT_NEAR((cp.c - closestOnSegment(r.a, r.b, cp.c)).norm(), r.radius_m, 1e-9);
+      } else {
+        EXPECT_LE(cp.d_m, 2.0 / samples) << "shape " << shape;  // touching or penetrating
+      }
+      EXPECT_NEAR(cp.n.norm(), 1.0, 1e-12);
+    }
+    EXPECT_GT(separated, 20);
+  }
+}
+
+TEST(ObstacleGeometry, SphereCentredOnTheSegmentIsDegenerate) {
+  CapsuleGeom r;
+  r.a = Vec3<double>(0, 0, 0);
+  r.b = Vec3<double>(0, 0, 0.2);
+  r.radius_m = 0.05;
+  ObstacleGeom o;
+  o.shape = hal::ObstacleShape::kSphere;
+  o.p0 = Vec3<double>(0, 0, 0.1);
+  o.radius_m = 0.1;
+  ClosestPoints cp;
+  ASSERT_EQ(closestPoints(r, o, Vec3<double>(0, 2, 0), cp), Status::kOk);
+  EXPECT_TRUE(cp.degenerate);
+  EXPECT_NEAR(cp.d_m, -0.15, 1e-12);
+  EXPECT_LT((cp.n - Vec3<double>::UnitY()).norm(), 1e-12);  // the fallback, normalised
+  // A zero fallback still gives a unit normal.
+  ASSERT_EQ(closestPoints(r, o, Vec3<double>::Zero(), cp), Status::kOk);
+  EXPECT_NEAR(cp.n.norm(), 1.0, 1e-12);
+}
+
+TEST(ObstacleGeometry, PenetratingABoxPointsIntoTheBox) {
+  CapsuleGeom r;
+  r.a = Vec3<double>(0.0, 0.0, 0.25);
+  r.b = Vec3<double>(0.0, 0.0, 0.45);
+  r.radius_m = 0.02;
+  ObstacleGeom o;
+  o.shape = hal::ObstacleShape::kBox;
+  o.p0 = Vec3<double>(0, 0, 0);
+  o.half_extents_m = Vec3<double>(0.5, 0.5, 0.3);
+  ClosestPoints cp;
+  ASSERT_EQ(closestPoints(r, o, Vec3<double>::UnitX(), cp), Status::kOk);
+  EXPECT_NEAR(cp.d_m, -0.05 - 0.02, 1e-6);  // deepest point a is 5 cm below the top face
+  EXPECT_LT((cp.n - Vec3<double>(0, 0, -1)).norm(), 1e-12);  // moving along -n = +z exits
+  EXPECT_LT((cp.core - r.a).norm(), 1e-6);
+}
+
+TEST(ObstacleGeometry, RejectsNonFiniteAndNegativeSizes) {
+  CapsuleGeom r;
+  ObstacleGeom o;
+  ClosestPoints cp;
+  o.p0(1) = std::nan("");
+  EXPECT_EQ(closestPoints(r, o, Vec3<double>::UnitX(), cp), Status::kNonFiniteInput);
+  o.p0(1) = 0.0;
+  o.radius_m = -1.0;
+  EXPECT_EQ(closestPoints(r, o, Vec3<double>::UnitX(), cp), Status::kOutOfRange);
+}
