@@ -99,18 +99,10 @@ void linkInertiaWorld(const Model<S>& model, const Data<S>& data, int j, Spatial
   const S m = model.mass_kg[j];
   const Vec3<S> c = X.p + X.R * model.com_m[j];
   const Mat3<S> RI = X.R * model.inertia_com_kgm2[j];
-  // Symmetric product: compute the 6 distinct entries only.
-  for (int r = 0; r < 3; ++r) {
-    for (int col = r; col < 3; ++col) {
-      const S v = RI.row(r).dot(X.R.row(col)) - m * c(r) * c(col);
-      out.I(r, col) = v;
-      out.I(col, r) = v;
-    }
-  }
+  out.I.noalias() = RI * X.R.transpose();
+  out.I.noalias() -= (m * c) * c.transpose();
   const S cc = m * c.squaredNorm();
-  out.I(0, 0) += cc;
-  out.I(1, 1) += cc;
-  out.I(2, 2) += cc;
+  out.I.diagonal().array() += cc;
   out.m = m;
   out.h = m * c;
 }
