@@ -4,3 +4,9 @@ lwr_add_gtest(NAME control_building_blocks
           test_energy_constraint.cpp
   LIBS lwr_firmware lwr_hal_interfaces
   LABELS control)
+
+lwr_add_gtest(NAME control_controller
+  SOURCES test_controller_closed_loop.cpp
+  LIBS lwr_firmware lwr_hal_interfaces
+  LABELS control
+  TIMEOUT 300)

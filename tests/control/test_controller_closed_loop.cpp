@@ -1,0 +1,120 @@
+// The whole step in closed loop on the model: tracking converges; with an obstacle in
+// the path and E_safe = 0 the end effector stops at d_safe; S+ <= E_lim every tick.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "controller_fixture.hpp"
+
+using namespace lwr;
+using namespace lwr::control;
+using namespace lwr::control::test;
+
+namespace {
+constexpr double kDt = 1e-3;
+}
+
+TEST(ControllerClosedLoop, TracksTheWayPointCycleWithinTheDesignTargets) {
+  Plant plant;
+  Controller ctrl;
+  ControllerConfig cfg;
+  cfg.energy.variant = EnergyVariant::kNone;  // DESIGN case A: full dynamics
+  const TrajectoryParams traj = squareCycle(plant.eePose());
+  ASSERT_EQ(ctrl.configure(cfg, traj), Status::kOk);
+  hal::TorqueCommandMsg cmd;
+  StepReport rep;
+  double max_ep = 0.0, max_eo = 0.0;
+  const double t_end = traj.approach_duration_s + 4 * (traj.dwell_s + 1.5) + 0.2;
+  int ticks = 0;
+  while (plant.t_s < t_end) {
+    ctrl.step(plant.measure(), noObstacle(plant.t_s), plant.t_s, cmd, rep);
+    ASSERT_EQ(rep.mode, Mode::kTracking) << "t=" << plant.t_s << " faults=" << rep.faults;
+    ASSERT_EQ(rep.faults & ~kObstacleStale, 0u);
+    ASSERT_TRUE(withinLimits(cmd.tau_Nm, cfg));
+    max_ep = std::fmax(max_ep, rep.tracking_error.head<3>().norm());
+    max_eo = std::fmax(max_eo, rep.tracking_error.tail<3>().norm());
+    for (int i = 0; i < kDof; ++i) {
+      ASSERT_GE(plant.q(i), cfg.limits.q_min_rad(i));
+      ASSERT_LE(plant.q(i), cfg.limits.q_max_rad(i));
+    }
+    plant.step(cmd.tau_Nm, kDt);
+    ++ticks;
+  }
+  std::printf("tracking: %d ticks, max |e_p| = %.3e m, max |e_o| = %.3e rad\n", ticks, max_ep,
+              max_eo);
+  EXPECT_GT(ticks, 7000);
+  EXPECT_LE(max_ep, 5e-3);  // DESIGN case A targets
+  EXPECT_LE(max_eo, 2.3e-2);
+  // Back at way-point 1 after a full cycle.
+  EXPECT_LT((plant.eePose().p - traj.position_m[0]).norm(), 5e-3);
+}
+
+namespace {
+struct StopRun {
+  double min_d = 1e9, d_at_rest = 0.0, v_at_rest = 0.0, max_excess = -1e9;
+  int applies = 0, binding = 0, not_tracking = 0;
+};
+
+// Way-point 1 -> 2 moves 0.3 m along +y; a sphere sits 0.45 m along +y from way-point 1.
+StopRun runStop(EnergyVariant variant, double E_safe, double d_safe, double t_end) {
+  Plant plant;
+  Controller ctrl;
+  ControllerConfig cfg;
+  cfg.energy.variant = variant;
+  cfg.energy.E_safe_J = E_safe;
+  cfg.energy.k_N = 0.44;
+  cfg.energy.d_safe_m = d_safe;
+  cfg.energy.d_max_m = 1.5;
+  const Pose<double> p0 = plant.eePose();
+  TrajectoryParams traj = squareCycle(p0);
+  traj.position_m[1] = p0.p + Vec3<double>(0.0, 0.30, 0.0);
+  traj.rotation[1] = p0.R;
+  EXPECT_EQ(ctrl.configure(cfg, traj), Status::kOk);
+  const Vec3<double> centre = p0.p + Vec3<double>(0.0, 0.45, 0.0);
+  hal::TorqueCommandMsg cmd;
+  StepReport rep;
+  StopRun r;
+  const double t_rest = traj.approach_duration_s + traj.dwell_s + 1.5 + 0.25;
+  while (plant.t_s < t_end) {
+    ctrl.step(plant.measure(), sphereObstacle(centre, 0.05, plant.t_s), plant.t_s, cmd, rep);
+    EXPECT_TRUE(withinLimits(cmd.tau_Nm, cfg));
+    if (rep.mode != Mode::kTracking) ++r.not_tracking;
+    if (rep.constraint_applies) {
+      ++r.applies;
+      if (rep.constraint_binding) ++r.binding;
+      if (rep.mode == Mode::kTracking)
+        r.max_excess = std::fmax(r.max_excess, rep.predicted_S_J - rep.E_lim_J);
+    }
+    r.min_d = std::fmin(r.min_d, rep.d_m);
+    if (plant.t_s < t_rest) {
+      r.d_at_rest = rep.d_m;
+      r.v_at_rest = rep.v_m_s;
+    }
+    plant.step(cmd.tau_Nm, kDt);
+  }
+  std::printf(
+      "stop run: applies %d binding %d not_tracking %d min_d %.6f d_at_rest %.6f v_at_rest %.2e "
+      "max(S+ - E_lim) %.3e\n",
+      r.applies, r.binding, r.not_tracking, r.min_d, r.d_at_rest, r.v_at_rest, r.max_excess);
+  return r;
+}
+}  // namespace
+
+TEST(ControllerClosedLoop, StopsAtDSafeWithZeroEnergy) {
+  const double d_safe = 0.2;
+  const StopRun r = runStop(EnergyVariant::kSignedDirectional, 0.0, d_safe, 2.6);
+  EXPECT_EQ(r.not_tracking, 0);
+  EXPECT_GT(r.binding, 100);               // the constraint did the stopping
+  EXPECT_LE(r.max_excess, 1e-9);           // S+ <= E_lim at every tick (eq. 15)
+  EXPECT_GE(r.min_d, d_safe - 1e-4);       // never inside d_safe (discretisation ~1e-7 m)
+  EXPECT_NEAR(r.d_at_rest, d_safe, 2e-3);  // ... and it gets there: stops AT d_safe
+  EXPECT_NEAR(r.v_at_rest, 0.0, 0.01);
+}
+
+TEST(ControllerClosedLoop, EnergyBelowLimitEveryTickWithNonZeroESafe) {
+  const StopRun r = runStop(EnergyVariant::kSignedDirectional, 0.01, 0.2, 4.0);
+  EXPECT_GT(r.applies, 3000);
+  EXPECT_GT(r.binding, 10);
+  EXPECT_LE(r.max_excess, 1e-9);
+  EXPECT_EQ(r.not_tracking, 0);
+}
