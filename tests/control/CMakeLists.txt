@@ -6,7 +6,7 @@ lwr_add_gtest(NAME control_building_blocks
   LABELS control)
 
 lwr_add_gtest(NAME control_controller
-  SOURCES test_controller_closed_loop.cpp
+  SOURCES test_controller_closed_loop.cpp test_controller_faults.cpp test_controller_allocations.cpp
   LIBS lwr_firmware lwr_hal_interfaces
   LABELS control
   TIMEOUT 300)

@@ -383,13 +383,14 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
       report.n = cp.n;
       report.c_m = cp.c;
       report.p_obstacle_m = cp.p;
-      Vec3<double> p_O_dot = obstacle_velocity_;
+      const Vec3<double> p_O_dot = obstacle_velocity_;
       double d_used = cp.d_m;
       if (!fresh) {
         // Stale: the obstacle may have closed the distance at the worst-case speed since
-        // the last fresh measurement, and may be approaching at that speed now.
+        // the last fresh measurement (the distance, hence E_lim, shrinks every tick). Its
+        // velocity stays the last measured one: adding the worst-case speed to v as well
+        // would demand a retreat at 1.6 m/s within one tick (always infeasible).
         d_used -= cfg_.max_obstacle_speed_m_s * age;
-        p_O_dot = -cfg_.max_obstacle_speed_m_s * cp.n;
       }
       report.d_m = d_used;
       if (cp.d_m < 0.0) faults |= kObstacleInsideRobot;

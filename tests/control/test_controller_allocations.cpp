@@ -1,0 +1,62 @@
+// Zero heap allocations in the step (DESIGN section 3): a global allocation counter,
+// armed only around the step calls of a closed-loop run with the constraint active.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "controller_fixture.hpp"
+
+namespace {
+std::atomic<bool> g_armed{false};
+std::atomic<long> g_allocs{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_armed.load()) g_allocs.fetch_add(1);
+  void* p = std::malloc(n == 0 ? 1 : n);
+  if (p == nullptr) std::abort();
+  return p;
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace lwr;
+using namespace lwr::control;
+using namespace lwr::control::test;
+
+TEST(ControllerAllocations, StepNeverAllocates) {
+  // The counter works.
+  g_armed = true;
+  int* probe = new int(3);
+  g_armed = false;
+  delete probe;
+  ASSERT_EQ(g_allocs.load(), 1);
+  g_allocs = 0;
+
+  Plant plant;
+  static Controller ctrl;  // large object: static storage, as on the target
+  ControllerConfig cfg;
+  const Pose<double> p0 = plant.eePose();
+  ASSERT_EQ(ctrl.configure(cfg, squareCycle(p0)), Status::kOk);
+  const Vec3<double> centre = p0.p + Vec3<double>(0.0, 0.45, 0.0);
+  hal::TorqueCommandMsg cmd;
+  StepReport rep;
+  int applies = 0;
+  for (int k = 0; k < 3000; ++k) {
+    hal::ObstacleMsg ob = sphereObstacle(centre, 0.05, plant.t_s);
+    if (k % 97 == 0) ob.valid = false;  // also the stale path
+    const hal::JointStateMsg js = plant.measure();
+    g_armed = true;
+    ctrl.step(js, ob, plant.t_s, cmd, rep);
+    g_armed = false;
+    if (rep.constraint_applies) ++applies;
+    plant.step(cmd.tau_Nm, 1e-3);
+  }
+  EXPECT_GT(applies, 2000);
+  EXPECT_EQ(g_allocs.load(), 0);
+}

@@ -1,0 +1,291 @@
+// Bad inputs: NaN/Inf/huge in every input field, timestamps backwards, sensor invalid
+// for 1 and 1000 ticks, obstacle inside the robot, q outside the joint limits, bad
+// config. Every tick: the command is finite, within the torque limits, and the right
+// flag is set.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <functional>
+#include <limits>
+
+#include "controller_fixture.hpp"
+
+using namespace lwr;
+using namespace lwr::control;
+using namespace lwr::control::test;
+
+namespace {
+
+constexpr double kDt = 1e-3;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+class ControllerFaults : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    cfg.energy.variant = EnergyVariant::kSignedDirectional;
+    const Pose<double> p0 = plant.eePose();
+    traj = squareCycle(p0);
+    centre = p0.p + Vec3<double>(0.0, 0.45, 0.0);
+    ASSERT_EQ(ctrl.configure(cfg, traj), Status::kOk);
+    for (int k = 0; k < 700; ++k) tick();  // into the first move, constraint active
+    ASSERT_TRUE(rep.constraint_applies);
+    ASSERT_EQ(rep.mode, Mode::kTracking);
+  }
+
+  hal::ObstacleMsg goodObstacle() const { return sphereObstacle(centre, 0.05, plant.t_s); }
+
+  // One closed-loop tick with optional corruption of the inputs.
+  void tick(const std::function<void(hal::JointStateMsg&, hal::ObstacleMsg&, double&)>& corrupt =
+                nullptr) {
+    hal::JointStateMsg js = plant.measure();
+    hal::ObstacleMsg ob = goodObstacle();
+    double now = plant.t_s;
+    if (corrupt) corrupt(js, ob, now);
+    ctrl.step(js, ob, now, cmd, rep);
+    ASSERT_TRUE(cmd.tau_Nm.allFinite());
+    ASSERT_TRUE(withinLimits(cmd.tau_Nm, cfg)) << cmd.tau_Nm.transpose();
+    ASSERT_EQ(cmd.fault_flags, rep.faults);
+    plant.step(cmd.tau_Nm, kDt);
+  }
+
+  Plant plant;
+  Controller ctrl;
+  ControllerConfig cfg;
+  TrajectoryParams traj;
+  Vec3<double> centre;
+  hal::TorqueCommandMsg cmd;
+  StepReport rep;
+};
+
+}  // namespace
+
+TEST_F(ControllerFaults, NonFiniteJointStateInEveryField) {
+  for (double bad : {kNaN, kInf, -kInf}) {
+    for (int i = 0; i < kDof; ++i) {
+      tick([&](hal::JointStateMsg& js, hal::ObstacleMsg&, double&) { js.q_rad(i) = bad; });
+      EXPECT_TRUE(rep.faults & kJointStateNonFinite);
+      EXPECT_EQ(rep.mode, Mode::kHoldLastValid);
+      tick([&](hal::JointStateMsg& js, hal::ObstacleMsg&, double&) { js.qd_rad_s(i) = bad; });
+      EXPECT_TRUE(rep.faults & kJointStateNonFinite);
+      tick();  // recovers: flags clear
+      EXPECT_EQ(rep.faults & (kJointStateNonFinite | kJointStateTimeout), 0u);
+      EXPECT_EQ(rep.mode, Mode::kTracking);
+    }
+    tick([&](hal::JointStateMsg& js, hal::ObstacleMsg&, double&) { js.stamp_s = bad; });
+    EXPECT_TRUE(rep.faults & kJointStateNonFinite);
+    tick();
+  }
+}
+
+TEST_F(ControllerFaults, HugeJointStateIsOutOfRange) {
+  for (int i = 0; i < kDof; ++i) {
+    tick([&](hal::JointStateMsg& js, hal::ObstacleMsg&, double&) { js.q_rad(i) = 1e12; });
+    EXPECT_TRUE(rep.faults & kJointStateOutOfRange);
+    EXPECT_NE(rep.mode, Mode::kTracking);
+    tick([&](hal::JointStateMsg& js, hal::ObstacleMsg&, double&) { js.qd_rad_s(i) = -1e300; });
+    EXPECT_TRUE(rep.faults & kJointStateOutOfRange);
+    EXPECT_NE(rep.mode, Mode::kTracking);
+    tick();
+  }
+}
+
+TEST_F(ControllerFaults, JointPositionOutsideTheLimits) {
+  // Beyond the limit by more than the tolerance: out of range, damped braking at q.
+  tick([&](hal::JointStateMsg& js, hal::ObstacleMsg&, double&) {
+    js.q_rad(3) = cfg.limits.q_max_rad(3) + 0.2;
+  });
+  EXPECT_TRUE(rep.faults & kJointStateOutOfRange);
+  EXPECT_EQ(rep.mode, Mode::kDampedBraking);
+  tick([&](hal::JointStateMsg& js, hal::ObstacleMsg&, double&) {
+    js.q_rad(0) = cfg.limits.q_min_rad(0) - 1.0;
+  });
+  EXPECT_TRUE(rep.faults & kJointStateOutOfRange);
+  // Within the tolerance: no fault, the QP runs (braking rows ask to move back).
+  tick([&](hal::JointStateMsg& js, hal::ObstacleMsg&, double&) {
+    js.q_rad(3) = cfg.limits.q_max_rad(3) + 0.01;
+  });
+  EXPECT_FALSE(rep.faults & kJointStateOutOfRange);
+  EXPECT_TRUE(rep.qp_solved);
+}
+
+TEST_F(ControllerFaults, JointStateInvalidOneTickAndThousandTicks) {
+  tick([&](hal::JointStateMsg& js, hal::ObstacleMsg&, double&) { js.valid = false; });
+  EXPECT_TRUE(rep.faults & kJointStateInvalid);
+  EXPECT_FALSE(rep.faults & kJointStateTimeout);
+  EXPECT_EQ(rep.mode, Mode::kHoldLastValid);
+  tick();
+  EXPECT_EQ(rep.mode, Mode::kTracking);
+  int timeouts = 0;
+  for (int k = 0; k < 1000; ++k) {
+    tick([&](hal::JointStateMsg& js, hal::ObstacleMsg&, double&) { js.valid = false; });
+    EXPECT_TRUE(rep.faults & kJointStateInvalid);
+    if (rep.faults & kJointStateTimeout) ++timeouts;
+  }
+  // Timeout 10 ms: the first ~10 ticks damp with the last state, then gravity only.
+  EXPECT_GE(timeouts, 1000 - 11);
+  EXPECT_LE(timeouts, 1000 - 9);
+  for (int k = 0; k < 5; ++k) tick();
+  EXPECT_EQ(rep.faults & (kJointStateInvalid | kJointStateTimeout), 0u);
+}
+
+TEST_F(ControllerFaults, TimestampsBackwards) {
+  tick([&](hal::JointStateMsg& js, hal::ObstacleMsg&, double&) { js.stamp_s -= 0.5; });
+  EXPECT_TRUE(rep.faults & kTimestampNotAdvancing);
+  EXPECT_EQ(rep.mode, Mode::kHoldLastValid);
+  // Equal to the last accepted stamp (one tick older than the rejected one's tick).
+  tick([&](hal::JointStateMsg& js, hal::ObstacleMsg&, double&) { js.stamp_s -= 2 * kDt; });
+  EXPECT_TRUE(rep.faults & kTimestampNotAdvancing);
+  tick();
+  EXPECT_FALSE(rep.faults & kTimestampNotAdvancing);
+  // Controller clock backwards / non-finite: flagged, a synthetic clock keeps counting.
+  tick([&](hal::JointStateMsg&, hal::ObstacleMsg&, double& now) { now -= 1.0; });
+  EXPECT_TRUE(rep.faults & kTimestampNotAdvancing);
+  tick([&](hal::JointStateMsg&, hal::ObstacleMsg&, double& now) { now = kNaN; });
+  EXPECT_TRUE(rep.faults & kTimestampNotAdvancing);
+  EXPECT_TRUE(std::isfinite(cmd.stamp_s));
+  tick();
+  EXPECT_FALSE(rep.faults & kTimestampNotAdvancing);
+}
+
+TEST_F(ControllerFaults, BadObstacleContentInEveryField) {
+  const std::function<void(hal::ObstacleMsg&)> corruptions[] = {
+      [](hal::ObstacleMsg& o) { o.position_m(0) = kNaN; },
+      [](hal::ObstacleMsg& o) { o.position_m(2) = kInf; },
+      [](hal::ObstacleMsg& o) { o.position_m(1) = 1e300; },
+      [](hal::ObstacleMsg& o) { o.radius_m = kNaN; },
+      [](hal::ObstacleMsg& o) { o.radius_m = -0.1; },
+      [](hal::ObstacleMsg& o) { o.radius_m = 1e30; },
+      [](hal::ObstacleMsg& o) { o.stamp_s = kNaN; },
+      [](hal::ObstacleMsg& o) {
+        o.has_velocity = true;
+        o.velocity_m_s(1) = kNaN;
+      },
+      [](hal::ObstacleMsg& o) {
+        o.has_velocity = true;
+        o.velocity_m_s(0) = 1e20;
+      },
+      [](hal::ObstacleMsg& o) {
+        o.shape = hal::ObstacleShape::kBox;
+        o.half_extents_m(2) = -1.0;
+      },
+      [](hal::ObstacleMsg& o) {
+        o.shape = hal::ObstacleShape::kCapsule;
+        o.segment_end_m(0) = kInf;
+      },
+      [](hal::ObstacleMsg& o) { o.shape = static_cast<hal::ObstacleShape>(7); },
+  };
+  for (const auto& c : corruptions) {
+    tick([&](hal::JointStateMsg&, hal::ObstacleMsg& o, double&) { c(o); });
+    EXPECT_TRUE(rep.faults & kObstacleInvalid);
+    EXPECT_TRUE(rep.faults & kObstacleStale);
+    EXPECT_TRUE(rep.constraint_applies);  // still constrained, with the worst case
+    tick();
+    EXPECT_EQ(rep.faults & (kObstacleInvalid | kObstacleStale), 0u);
+  }
+}
+
+TEST_F(ControllerFaults, ObstacleDropoutOneTickUsesTheWorstCase) {
+  tick([&](hal::JointStateMsg&, hal::ObstacleMsg& o, double&) { o.valid = false; });
+  EXPECT_TRUE(rep.faults & kObstacleStale);
+  EXPECT_FALSE(rep.faults & kObstacleTimeout);
+  EXPECT_EQ(rep.mode, Mode::kTracking);
+  EXPECT_TRUE(rep.constraint_applies);
+  // The obstacle may have come closer by 1.6 m/s * 1 ms since the last measurement.
+  EXPECT_NEAR(rep.d_m, rep.d_measured_m - cfg.max_obstacle_speed_m_s * kDt, 1e-12);
+  // Repeating an old stamp is not a fresh measurement either.
+  tick([&](hal::JointStateMsg&, hal::ObstacleMsg& o, double&) { o.stamp_s -= 2 * kDt; });
+  EXPECT_TRUE(rep.faults & kObstacleStale);
+  tick();
+  EXPECT_FALSE(rep.faults & kObstacleStale);
+}
+
+TEST_F(ControllerFaults, ObstacleDropoutThousandTicksBrakes) {
+  int braking = 0;
+  double energy_at_timeout = -1.0, last_energy = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    tick([&](hal::JointStateMsg&, hal::ObstacleMsg& o, double&) { o.valid = false; });
+    EXPECT_TRUE(rep.faults & kObstacleStale);
+    if (rep.faults & kObstacleTimeout) {
+      EXPECT_EQ(rep.mode, Mode::kDampedBraking);
+      if (energy_at_timeout < 0.0) energy_at_timeout = rep.arm_kinetic_energy_J;
+      EXPECT_LE(rep.arm_kinetic_energy_J, last_energy * (1 + 1e-6) + 1e-12);  // only removes
+      ++braking;
+    }
+    last_energy = rep.arm_kinetic_energy_J;
+  }
+  EXPECT_GE(braking, 1000 - 101);  // after the 0.1 s timeout
+  EXPECT_LE(braking, 1000 - 99);
+  EXPECT_LT(last_energy, 1e-3 * energy_at_timeout + 1e-9);
+  for (int k = 0; k < 3; ++k) tick();
+  EXPECT_EQ(rep.faults & (kObstacleStale | kObstacleTimeout), 0u);
+  EXPECT_EQ(rep.mode, Mode::kTracking);
+}
+
+TEST_F(ControllerFaults, ObstacleInsideTheRobot) {
+  for (int k = 0; k < 20; ++k) {
+    tick([&](hal::JointStateMsg&, hal::ObstacleMsg& o, double&) {
+      o.position_m = ctrl.data().ee_pose.p;  // centred on the flange: degenerate too
+      o.radius_m = 0.1;
+    });
+    EXPECT_TRUE(rep.faults & kObstacleInsideRobot);
+    EXPECT_LT(rep.d_m, 0.0);
+    EXPECT_TRUE(rep.constraint_applies);
+  }
+  // A box swallowing the end effector.
+  tick([&](hal::JointStateMsg&, hal::ObstacleMsg& o, double&) {
+    o.shape = hal::ObstacleShape::kBox;
+    o.position_m = ctrl.data().ee_pose.p;
+    o.half_extents_m = Vec3<double>(0.3, 0.3, 0.3);
+  });
+  EXPECT_TRUE(rep.faults & kObstacleInsideRobot);
+}
+
+TEST(ControllerConfigFaults, InvalidConfigIsRejectedAndTheStepStaysSafe) {
+  Plant plant;
+  Controller ctrl;
+  const TrajectoryParams traj = squareCycle(plant.eePose());
+  ControllerConfig bad;
+  bad.dt_s = kNaN;
+  EXPECT_NE(ctrl.configure(bad, traj), Status::kOk);
+  bad = ControllerConfig{};
+  bad.energy.d_max_m = 0.1;  // < d_safe
+  EXPECT_NE(ctrl.configure(bad, traj), Status::kOk);
+  bad = ControllerConfig{};
+  bad.limits.tau_max_Nm(2) = -1.0;
+  EXPECT_NE(ctrl.configure(bad, traj), Status::kOk);
+  hal::TorqueCommandMsg cmd;
+  StepReport rep;
+  ctrl.step(plant.measure(), noObstacle(0.0), 0.0, cmd, rep);
+  EXPECT_TRUE(rep.faults & kConfigInvalid);
+  EXPECT_EQ(rep.mode, Mode::kNotConfigured);
+  EXPECT_TRUE(cmd.tau_Nm.allFinite());
+  EXPECT_TRUE(withinLimits(cmd.tau_Nm, ControllerConfig{}));
+}
+
+TEST(ControllerConfigFaults, NoObstacleEverMeasuredBrakesWhenTheConstraintIsOn) {
+  Plant plant;
+  Controller ctrl;
+  ControllerConfig cfg;
+  ASSERT_EQ(ctrl.configure(cfg, squareCycle(plant.eePose())), Status::kOk);
+  hal::TorqueCommandMsg cmd;
+  StepReport rep;
+  ctrl.step(plant.measure(), noObstacle(0.0), 0.0, cmd, rep);
+  EXPECT_TRUE(rep.faults & kObstacleTimeout);
+  EXPECT_EQ(rep.mode, Mode::kDampedBraking);
+  EXPECT_TRUE(withinLimits(cmd.tau_Nm, cfg));
+}
+
+TEST(FaultFlagNames, EveryBitHasADistinctName) {
+  for (int i = 0; i < kNumFaultFlags; ++i) {
+    EXPECT_STRNE(faultBitName(i), "unknown");
+    for (int j = 0; j < i; ++j) EXPECT_STRNE(faultBitName(i), faultBitName(j));
+  }
+  char buf[128];
+  faultsToString(kObstacleStale | kQpInfeasible, buf, sizeof buf);
+  EXPECT_STREQ(buf, "obstacle_stale|qp_infeasible");
+  faultsToString(0, buf, sizeof buf);
+  EXPECT_STREQ(buf, "none");
+  faultsToString(0xffffffffu, buf, 8);  // truncation, still terminated
+  EXPECT_EQ(std::strlen(buf), 7u);
+}
