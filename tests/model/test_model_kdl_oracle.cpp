@@ -3,6 +3,7 @@
 // independently of robot_params.hpp. Error metric: ||a - b||_inf / max(1, ||b||_inf).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <kdl/chaindynparam.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
@@ -134,6 +135,49 @@ TEST_F(KdlOracle, KinematicsAndDynamicsOn10000RandomStates) {
     std::printf("max rel err vs KDL over %d states: %-40s %.3g\n", kSamples, w->name, w->value);
     EXPECT_LE(w->value, kTol) << w->name;
   }
+}
+
+}  // namespace
+}  // namespace lwr
+
+namespace lwr {
+namespace {
+
+// Tool point: KDL gets an extra fixed segment (link_7 -> tool, pure translation), so its
+// FK, Jacobian and J̇q̇ are at the tool point; ours use Model::tool_offset_m.
+TEST_F(KdlOracle, ToolOffsetPoseJacobianAndBiasOn2000States) {
+  Model<double> mt = model;
+  mt.tool_offset_m = V3(0.03, -0.02, 0.12);
+  KDL::Chain tool_chain = chain;
+  tool_chain.addSegment(KDL::Segment(
+      "tool", KDL::Joint(KDL::Joint::Fixed),
+      KDL::Frame(KDL::Vector(mt.tool_offset_m.x(), mt.tool_offset_m.y(), mt.tool_offset_m.z()))));
+  KDL::ChainFkSolverPos_recursive fk(tool_chain);
+  KDL::ChainJntToJacSolver jac_solver(tool_chain);
+  KDL::ChainJntToJacDotSolver jacdot_solver(tool_chain);
+  KDL::Jacobian kJ(kDof);
+  KDL::Frame kF;
+  KDL::Twist kJdqd;
+  test::StateSampler s(7);
+  Data<double> d;
+  double w_pose = 0, w_J = 0, w_Jd = 0;
+  for (int n = 0; n < 2000; ++n) {
+    const V7 q = s.q(mt), qd = s.qd(mt);
+    ASSERT_EQ(updateModel(mt, d, q, qd), Status::kOk);
+    const KDL::JntArray kq = toKdl(q), kqd = toKdl(qd);
+    ASSERT_GE(fk.JntToCart(kq, kF), 0);
+    w_pose =
+        std::max({w_pose, relErr(d.ee_pose.R, fromKdl(kF.M)), relErr(d.ee_pose.p, fromKdl(kF.p))});
+    ASSERT_GE(jac_solver.JntToJac(kq, kJ), 0);
+    w_J = std::max(w_J, relErr(d.J_ee, Mat6x7<double>(kJ.data)));
+    ASSERT_GE(jacdot_solver.JntToJacDot(KDL::JntArrayVel(kq, kqd), kJdqd), 0);
+    w_Jd = std::max(w_Jd, relErr(d.Jdot_qd_ee, fromKdl(kJdqd)));
+  }
+  std::printf("tool offset, max rel err vs KDL: pose %.3g, J_ee %.3g, Jdot_qd_ee %.3g\n", w_pose,
+              w_J, w_Jd);
+  EXPECT_LE(w_pose, kTol);
+  EXPECT_LE(w_J, kTol);
+  EXPECT_LE(w_Jd, kTol);
 }
 
 }  // namespace
