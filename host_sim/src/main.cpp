@@ -45,6 +45,7 @@ void printRow(const lwr::sim::RunResult& r) {
   f("max_solver_iterations", "%5.0f");
   f("fault_ticks", "%6.0f");
   f("real_time_factor", "%7.1f");
+  f("real_time_factor_cpu", "%8.1f");
   std::printf("\n");
 }
 
@@ -92,9 +93,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", err.c_str());
     return 1;
   }
-  std::printf("%-4s%10s%10s%8s%7s%7s%10s%7s%8s%8s%8s%9s%4s%7s%5s%6s%7s\n", "case", "pos_err",
+  std::printf("%-4s%10s%10s%8s%7s%7s%10s%7s%8s%8s%8s%9s%4s%7s%5s%6s%7s%8s\n", "case", "pos_err",
               "ori_err", "v_ee", "qd/max", "tau/mx", "E_viol", "bind", "min_d", "F_peak", "F_20ms",
-              "E_contact", "cyc", "T_cyc", "iter", "faults", "RTF");
+              "E_contact", "cyc", "T_cyc", "iter", "faults", "RTF", "RTF_cpu");
   int status = 0;
   for (const auto& s : scenarios) {
     try {

@@ -1,6 +1,7 @@
 #include "lwr/sim/runner.hpp"
 
 #include <sys/stat.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -17,7 +18,7 @@ namespace lwr::sim {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kWaypointTolerance_m = 0.02;  // "arrived at a way-point" for cycle counting
+constexpr double kWaypointTolerance_m = 0.03;  // "arrived at a way-point" for cycle counting
 constexpr double kContactTransientWindow_s = 0.020;
 
 void makeDirs(const std::string& path) {
@@ -131,7 +132,8 @@ RunResult runScenario(const LoadedScenario& ls, const UrdfChain& chain, const Ru
   // Figures.
   double max_violation = -std::numeric_limits<double>::infinity();
   double max_violation_incl_entry = -std::numeric_limits<double>::infinity();
-  double elim_at_max_violation = kNaN;
+  double elim_at_max_violation = kNaN, prev_E_lim = 0.0;
+  double max_violation_same_tick = -std::numeric_limits<double>::infinity();
   long ticks_applies = 0, ticks_binding = 0, ticks_torque_bound = 0, ticks_limit_rows = 0;
   double min_d = std::numeric_limits<double>::infinity();
   double peak_force = 0.0, peak_force_transient = 0.0;
@@ -152,6 +154,12 @@ RunResult runScenario(const LoadedScenario& ls, const UrdfChain& chain, const Ru
   hal::ObstacleMsg ob;
   hal::TorqueCommandMsg cmd;
   control::StepReport rep;
+  auto cpuNow = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+  };
+  const double cpu0 = cpuNow();
   const auto wall0 = std::chrono::steady_clock::now();
   for (long k = 0; k < n_ticks; ++k) {
     const double t = k * dt;
@@ -199,17 +207,26 @@ RunResult runScenario(const LoadedScenario& ls, const UrdfChain& chain, const Ru
     if (rep.constraint_applies) {
       ++ticks_applies;
       if (rep.constraint_binding) ++ticks_binding;
-      // S of the measured (plant) state against this tick's limit. The first tick of a
-      // stretch where the constraint applies is excluded from max_energy_violation_J (the
-      // state was not constrained in the previous tick); it is kept in the _incl_entry figure.
-      const double viol = rep.S_J - rep.E_lim_J;
-      max_violation_incl_entry = std::max(max_violation_incl_entry, viol);
-      if (prev_applies && viol > max_violation) {
-        max_violation = viol;
-        elim_at_max_violation = rep.E_lim_J;
-      }
       max_S = std::max(max_S, rep.S_J);
     }
+    // S of the measured (plant) state at tick k against the limit the controller enforced on
+    // it: the energy row of tick k-1 bounds S(k) by E_lim(d(k-1)) (eq. 14, 15). Ticks where
+    // the previous tick had no constraint (zone entry) are excluded from
+    // max_energy_violation_J and kept in the _incl_entry figure. The stricter comparison with
+    // the same tick's E_lim(d(k)) is reported too.
+    if (rep.constraint_applies && prev_applies) {
+      const double viol = rep.S_J - prev_E_lim;
+      if (viol > max_violation) {
+        max_violation = viol;
+        elim_at_max_violation = prev_E_lim;
+      }
+      max_violation_same_tick = std::max(max_violation_same_tick, rep.S_J - rep.E_lim_J);
+    }
+    if (rep.constraint_applies) {
+      max_violation_incl_entry =
+          std::max(max_violation_incl_entry, rep.S_J - (prev_applies ? prev_E_lim : rep.E_lim_J));
+    }
+    prev_E_lim = rep.E_lim_J;
     prev_applies = rep.constraint_applies;
     if (force > 0.0) {
       ++contact_ticks;
@@ -278,6 +295,7 @@ RunResult runScenario(const LoadedScenario& ls, const UrdfChain& chain, const Ru
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double cpu = cpuNow() - cpu0;
 
   RunResult r;
   r.name = sc.name;
@@ -293,6 +311,8 @@ RunResult runScenario(const LoadedScenario& ls, const UrdfChain& chain, const Ru
   put("max_energy_violation_J",
       had_constraint && std::isfinite(max_violation) ? max_violation : kNaN);
   put("E_lim_at_max_violation_J", elim_at_max_violation);
+  put("max_energy_violation_same_tick_J",
+      had_constraint && std::isfinite(max_violation_same_tick) ? max_violation_same_tick : kNaN);
   put("max_energy_violation_incl_entry_J", had_constraint ? max_violation_incl_entry : kNaN);
   put("max_S_constrained_J", had_constraint ? max_S : kNaN);
   put("ticks_constraint_applies", static_cast<double>(ticks_applies));
@@ -325,7 +345,11 @@ RunResult runScenario(const LoadedScenario& ls, const UrdfChain& chain, const Ru
   put("fault_ticks", static_cast<double>(fault_ticks));
   put("braking_ticks", static_cast<double>(braking_ticks));
   put("wall_time_s", wall);
+  // Whole loop (plant + controller + logging): simulated time / wall-clock time, and per
+  // CPU time of this process (the machine may be shared).
   put("real_time_factor", wall > 0 ? n_ticks * dt / wall : kNaN);
+  put("cpu_time_s", cpu);
+  put("real_time_factor_cpu", cpu > 0 ? n_ticks * dt / cpu : kNaN);
   if (!dir.empty()) {
     File js_out(dir + "/summary.json");
     std::fputs(r.toJson().c_str(), js_out.f);

@@ -68,7 +68,9 @@ TomlValue parseValue(Cursor& c, int depth) {
     for (;;) {
       v.array.push_back(parseValue(c, depth + 1));
       c.skipSpaceNl();
-      if (c.atEnd()) c.fail("unterminated array");
+      if (c.atEnd()) {  // report where the array was opened
+        throw ParseError(c.file + ":" + std::to_string(v.line) + ": unterminated array");
+      }
       if (c.s[c.i] == ',') {
         ++c.i;
         c.skipSpaceNl();

@@ -1,0 +1,114 @@
+// The paper's scenarios (DESIGN section 5) run on the ODE plant with the firmware
+// controller; the figures are those written to summary.json (docs/scenarios.md).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <string>
+
+#include "lwr/sim/runner.hpp"
+
+namespace lwr::sim {
+namespace {
+
+const UrdfChain& chain() {
+  static UrdfChain c = [] {
+    UrdfChain out;
+    std::string err;
+    if (!loadUrdfChain(LWR_URDF_PATH, out, err)) ADD_FAILURE() << err;
+    return out;
+  }();
+  return c;
+}
+
+// Each scenario is run once per test binary and shared between the tests.
+const RunResult& result(const std::string& name) {
+  static std::map<std::string, RunResult> cache;
+  auto it = cache.find(name);
+  if (it == cache.end()) {
+    const LoadedScenario sc =
+        loadFullScenario(std::string(LWR_SCENARIO_DIR) + "/" + name + ".toml");
+    RunOptions opt;  // nothing written
+    it = cache.emplace(name, runScenario(sc, chain(), opt)).first;
+    std::printf("%s", it->second.toJson().c_str());
+  }
+  return it->second;
+}
+
+double fig(const std::string& scenario, const std::string& key) {
+  const double v = result(scenario).get(key);
+  EXPECT_FALSE(std::isnan(v)) << scenario << ": " << key << " missing";
+  return v;
+}
+
+// The plant's velocity may exceed a bound the controller enforced on its one-step Euler
+// prediction (eq. 13) by the prediction error of one tick; 0.1% of the limit is allowed.
+constexpr double kBoundTolerance = 1e-3;
+
+TEST(SimScenarioA, TracksWithinPaperErrorsAtFullDynamics) {
+  EXPECT_LE(fig("A", "max_position_error_m"), 5e-3);
+  EXPECT_LE(fig("A", "max_orientation_error_rad"), 2.3e-2);
+  // Joint limits respected on the plant (position within 1e-3 of the URDF range).
+  EXPECT_LE(fig("A", "max_joint_position_ratio"), 1.0 + kBoundTolerance);
+  EXPECT_LE(fig("A", "max_joint_velocity_ratio"), 1.0 + kBoundTolerance);
+  EXPECT_LE(fig("A", "max_joint_torque_ratio"), 1.0 + 1e-9);
+  // Dynamic motion: a joint at >= 80% of its velocity limit, EE faster than 1 m/s.
+  EXPECT_GE(fig("A", "max_joint_velocity_ratio"), 0.8);
+  EXPECT_GE(fig("A", "peak_ee_speed_m_s"), 1.0);
+  EXPECT_GE(fig("A", "cycles_completed"), 1.0);
+  EXPECT_EQ(fig("A", "contact_ticks"), 0.0);
+  EXPECT_EQ(fig("A", "ticks_constraint_applies"), 0.0);  // no energy constraint in A
+}
+
+TEST(SimScenarioAPrime, BoundsActiveButNeverExceededOnThePlant) {
+  EXPECT_GT(
+      fig("A_prime", "ticks_joint_limit_row_active") + fig("A_prime", "ticks_torque_bound_active"),
+      0.0);
+  EXPECT_LE(fig("A_prime", "max_joint_velocity_ratio"), 1.0 + kBoundTolerance);
+  EXPECT_LE(fig("A_prime", "max_joint_torque_ratio"), 1.0 + 1e-9);
+  EXPECT_LE(fig("A_prime", "max_joint_position_ratio"), 1.0 + kBoundTolerance);
+  EXPECT_EQ(fig("A_prime", "plant_saturated_ticks"), 0.0);
+  EXPECT_GT(fig("A_prime", "peak_ee_speed_m_s"), fig("A", "peak_ee_speed_m_s"));
+}
+
+TEST(SimScenarioC, EnergyBoundHeldOnThePlantAndTaskCompleted) {
+  const double viol = fig("C", "max_energy_violation_J");
+  const double elim = fig("C", "E_lim_at_max_violation_J");
+  EXPECT_LE(viol, std::max(1e-4, 0.01 * elim)) << "E_lim there " << elim;
+  EXPECT_GE(fig("C", "cycles_completed"), fig("A", "cycles_completed"));
+  EXPECT_GE(fig("C", "fraction_constraint_binding"), 0.05);
+  // The distance to O2 enters the transition zone d_safe < d < d_max.
+  EXPECT_LT(fig("C", "min_distance_m"), fig("C", "d_max_m"));
+  EXPECT_GT(fig("C", "min_distance_m"), 0.0);
+  EXPECT_EQ(fig("C", "contact_ticks"), 0.0);
+  std::printf("cycle duration: A %.3f s, C %.3f s\n", fig("A", "mean_cycle_duration_s"),
+              fig("C", "mean_cycle_duration_s"));
+}
+
+TEST(SimScenarioBD, CollisionEnergyAndImpactForceReducedByTheConstraint) {
+  EXPECT_GT(fig("B", "contact_ticks"), 0.0);
+  EXPECT_GT(fig("D", "contact_ticks"), 0.0);
+  EXPECT_LE(fig("D", "energy_at_first_contact_J"), fig("D", "E_safe_J") + 1e-3);
+  EXPECT_GT(fig("B", "energy_at_first_contact_J"), 10 * fig("D", "energy_at_first_contact_J"));
+  EXPECT_LE(fig("D", "peak_transient_contact_force_N"),
+            0.3 * fig("B", "peak_transient_contact_force_N"));
+}
+
+TEST(SimScenarioE, StopsAtDsafeWithoutContact) {
+  EXPECT_EQ(fig("E", "contact_ticks"), 0.0);
+  const double d_safe = fig("E", "d_safe_m");
+  EXPECT_GE(fig("E", "min_distance_m"), d_safe - 1e-3);
+  EXPECT_NEAR(fig("E", "final_distance_m"), d_safe, 5e-3);
+  EXPECT_LT(fig("E", "final_ee_speed_m_s"), 1e-3);  // at rest
+  EXPECT_GE(fig("E", "fraction_constraint_binding"), 0.05);
+}
+
+TEST(SimScenarios, NoSolverOrModelFaultsWithoutContact) {
+  for (const char* s : {"A", "A_prime", "C", "E"}) {
+    EXPECT_EQ(fig(s, "fault_ticks"), 0.0) << s;
+    EXPECT_EQ(fig(s, "braking_ticks"), 0.0) << s;
+  }
+}
+
+}  // namespace
+}  // namespace lwr::sim
