@@ -24,6 +24,7 @@ function(lwr_add_target_test)
   target_link_libraries(${T_NAME} PRIVATE lwr_target_harness lwr_firmware_flags ${T_LIBS})
   if(LWR_PLATFORM STREQUAL "cortex_m7")
     target_link_libraries(${T_NAME} PRIVATE lwr_board_cortex_m7)
+    target_compile_definitions(${T_NAME} PRIVATE LWR_TARGET_CORTEX_M7)
     set(LWR_TARGET_TEST_IMAGES ${LWR_TARGET_TEST_IMAGES} ${T_NAME} CACHE INTERNAL "")
   endif()
   add_test(NAME ${T_NAME} COMMAND ${T_NAME} ${T_ARGS})
@@ -58,3 +59,18 @@ if(LWR_PLATFORM STREQUAL "host" OR LWR_PLATFORM STREQUAL "aarch64_linux")
       LIBS lwr_hal_linux LABELS "targets" TIMEOUT 60)
   endif()
 endif()
+
+# Firmware on the target (all platforms: bare-metal image on cortex_m7, plain programs
+# elsewhere).
+lwr_add_target_test(NAME target_model SOURCES model_on_target.cpp LIBS lwr_firmware_headers
+  LABELS "model" TIMEOUT 120)
+lwr_add_target_test(NAME target_qp SOURCES qp_on_target.cpp LIBS lwr_firmware_headers
+  LABELS "qp" TIMEOUT 120)
+if(LWR_PLATFORM STREQUAL "cortex_m7")
+  # Traps (reports and fails) any run-time heap use; see heap_trap.cpp.
+  add_library(lwr_m7_heap_trap OBJECT heap_trap.cpp)
+  target_link_libraries(lwr_m7_heap_trap PRIVATE lwr_board_cortex_m7 lwr_firmware_flags)
+  set(_lwr_heap_trap lwr_m7_heap_trap)
+endif()
+lwr_add_target_test(NAME target_step_budget SOURCES step_budget_on_target.cpp
+  LIBS lwr_firmware ${_lwr_heap_trap} LABELS "control;budget" TIMEOUT 300)

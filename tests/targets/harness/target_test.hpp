@@ -40,6 +40,7 @@ void metricUint(const char* name, unsigned long long value);
 
 }  // namespace lwr::tt
 
-#define LWR_TT_CHECK(cond) ::lwr::tt::check(static_cast<bool>(cond), #cond, __FILE__, __LINE__)
+#define LWR_TT_CHECK(...) \
+  ::lwr::tt::check(static_cast<bool>(__VA_ARGS__), #__VA_ARGS__, __FILE__, __LINE__)
 #define LWR_TT_NEAR(actual, expected, tol) \
   ::lwr::tt::checkNear((actual), (expected), (tol), #actual, #expected, __FILE__, __LINE__)
