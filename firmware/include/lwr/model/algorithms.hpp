@@ -404,8 +404,9 @@ template <typename S>
 
   detail::kinematicsPass(model, data, q);
 
-  // Link inertias about the world origin, shared by the RNEA and the CRBA composites.
-  SpatialInertia<S> Ilink[kDof];
+  // Link inertias about the world origin, shared by the RNEA and the CRBA composites
+  // (kept in Data, not on the stack: small-RAM targets).
+  SpatialInertia<S>* Ilink = data.I_link;
   for (int j = 0; j < kDof; ++j) detail::linkInertiaWorld(model, data, j, Ilink[j]);
 
   // Velocity-product RNEA: C(q, q̇) q̇ with q̈ = 0 and no gravity.

@@ -70,12 +70,13 @@ struct Data {
   bool cholesky_ok = true;               // L is a valid factor of M (identity/identity initially)
 
   // ---- internal workspace (valid after the call that fills it) ----
-  Vec3<S> axis_w[kDof];          // joint axes in world (unit)
-  Vec3<S> S_lin[kDof];           // o_j x z_j: linear part of joint motion axis at world origin
-  SpatialInertia<S> Ic[kDof];    // composite inertia of bodies j+1..7 about world origin
-  Vec3<S> v_w[kDof], v_o[kDof];  // body j+1 spatial velocity (angular, linear at world origin)
-  Vec3<S> a_w[kDof], a_o[kDof];  // body j+1 spatial velocity-product acceleration (q̈ = 0, no g)
-  Vec3<S> f_n[kDof], f_f[kDof];  // spatial forces (moment at world origin, force)
+  Vec3<S> axis_w[kDof];            // joint axes in world (unit)
+  Vec3<S> S_lin[kDof];             // o_j x z_j: linear part of joint motion axis at world origin
+  SpatialInertia<S> I_link[kDof];  // inertia of body j+1 about the world origin
+  SpatialInertia<S> Ic[kDof];      // composite inertia of bodies j+1..7 about world origin
+  Vec3<S> v_w[kDof], v_o[kDof];    // body j+1 spatial velocity (angular, linear at world origin)
+  Vec3<S> a_w[kDof], a_o[kDof];    // body j+1 spatial velocity-product acceleration (q̈ = 0, no g)
+  Vec3<S> f_n[kDof], f_f[kDof];    // spatial forces (moment at world origin, force)
 
   Data() {
     for (int k = 0; k < kNumBodies; ++k) body_pose[k] = Pose<S>{};
