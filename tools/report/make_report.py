@@ -1,0 +1,315 @@
+#!/usr/bin/python3
+"""Report of the scenario runs (figures like the paper's Fig. 5-10 + a summary table).
+
+Usage: /usr/bin/python3 tools/report/make_report.py RUN_DIR [--out REPORT_DIR]
+
+RUN_DIR holds one folder per scenario as written by `lwr_sim run ... --out RUN_DIR`
+(log.csv + summary.json, docs/scenarios.md). Writes REPORT_DIR/*.png and
+REPORT_DIR/summary.md (default REPORT_DIR = RUN_DIR).
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+# Limits of robot/lwr4.urdf (the report reads them from the URDF, the single source).
+def urdf_limits(path):
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(path).getroot()
+    q, qd, tau = [], [], []
+    for j in root.findall("joint"):
+        if j.get("type") != "revolute":
+            continue
+        lim = j.find("limit")
+        q.append(float(lim.get("upper")))
+        qd.append(float(lim.get("velocity")))
+        tau.append(float(lim.get("effort")))
+    return np.array(q), np.array(qd), np.array(tau)
+
+
+def load(run_dir, name):
+    d = os.path.join(run_dir, name)
+    csv = os.path.join(d, "log.csv")
+    js = os.path.join(d, "summary.json")
+    if not (os.path.exists(csv) and os.path.exists(js)):
+        return None, None
+    data = np.genfromtxt(csv, delimiter=",", names=True)
+    with open(js) as f:
+        summary = json.load(f)
+    return data, summary
+
+
+def cols(d, prefix, n=7):
+    return np.array([d["%s%d" % (prefix, i)] for i in range(n)]).T
+
+
+def fig_energy(d, s, name, out):
+    """Fig. 5/7-like: energy towards the obstacle S and the limit E_lim over time."""
+    t = d["t"]
+    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    applies = d["constraint_applies"] > 0
+    elim = np.where(applies, d["E_lim"], np.nan)
+    ax[0].plot(t, d["S"], label="S (measured state, eq. 8)", lw=1)
+    ax[0].plot(t, elim, "r--", label="E_lim(d) (eq. 4-6)", lw=1)
+    ax[0].set_ylabel("energy [J]")
+    top = np.nanmax(elim) if np.any(applies) else max(1e-3, np.nanmax(d["S"]))
+    ax[0].set_ylim(min(-0.05 * top, np.nanmin(d["S"][applies]) if np.any(applies) else 0), 1.3 * top)
+    ax[0].legend(loc="upper right")
+    ax[0].set_title("Case %s: energy towards the obstacle" % name)
+    ax[0].grid(alpha=0.3)
+    ax[1].plot(t, d["d_measured"], label="distance d")
+    ax[1].axhline(s["d_safe_m"], color="r", ls=":", label="d_safe")
+    ax[1].axhline(s["d_max_m"], color="k", ls=":", label="d_max")
+    ax[1].fill_between(t, 0, 1, where=d["constraint_binding"] > 0, transform=ax[1].get_xaxis_transform(),
+                       color="orange", alpha=0.3, label="constraint binding")
+    ax[1].set_ylabel("d [m]")
+    ax[1].set_xlabel("t [s]")
+    ax[1].legend(loc="upper right")
+    ax[1].grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def fig_velocity(runs, names, out):
+    """Fig. 6-like: end-effector velocity components (plant) and the desired ones."""
+    fig, ax = plt.subplots(len(names), 1, figsize=(9, 3 * len(names)), sharex=True)
+    ax = np.atleast_1d(ax)
+    for a, n in zip(ax, names):
+        d = runs[n][0]
+        t = d["t"]
+        for c, col in zip("xyz", ("C0", "C1", "C2")):
+            a.plot(t, d["ee_v" + c], color=col, lw=1, label="v_%s" % c)
+            a.plot(t, d["ee_des_v" + c], color=col, lw=0.8, ls="--")
+        a.plot(t, np.sqrt(d["ee_vx"] ** 2 + d["ee_vy"] ** 2 + d["ee_vz"] ** 2), "k", lw=0.8, label="|v|")
+        a.set_ylabel("m/s")
+        a.set_title("Case %s: end-effector velocity (solid: plant, dashed: desired)" % n)
+        a.legend(loc="upper right", ncol=4)
+        a.grid(alpha=0.3)
+    ax[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def fig_joints(d, name, lim, out):
+    """Fig. 8/9-like: joint positions, velocities, torques normalised by their limits."""
+    qm, qdm, taum = lim
+    t = d["t"]
+    fig, ax = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    for a, (pre, m, lab) in zip(ax, (("q", qm, "q / q_max"), ("qd", qdm, "qd / qd_max"), ("tau", taum, "tau / tau_max"))):
+        x = cols(d, pre) / m
+        for i in range(7):
+            a.plot(t, x[:, i], lw=0.9, label="j%d" % i)
+        a.axhline(1, color="r", ls="--", lw=0.8)
+        a.axhline(-1, color="r", ls="--", lw=0.8)
+        a.set_ylabel(lab)
+        a.set_ylim(-1.15, 1.15)
+        a.grid(alpha=0.3)
+    ax[0].legend(loc="upper right", ncol=7, fontsize=8)
+    ax[0].set_title("Case %s: joint positions, velocities and torques vs limits" % name)
+    ax[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def fig_collision(runs, out):
+    """Fig. 10-like: energy and contact force around the collision, B vs D."""
+    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    for n, col in (("B", "C3"), ("D", "C0")):
+        if n not in runs:
+            continue
+        d, s = runs[n]
+        t0 = s.get("first_contact_time_s")
+        if t0 is None:
+            continue
+        m = (d["t"] > t0 - 0.3) & (d["t"] < t0 + 0.3)
+        tt = (d["t"][m] - t0) * 1000
+        ax[0].plot(tt, d["S"][m], color=col, label="%s: S" % n)
+        ax[1].plot(tt, d["contact_force"][m], color=col, label="%s: contact force" % n)
+    ax[0].axhline(0.01, color="k", ls=":", label="E_safe (D)")
+    ax[0].set_ylabel("S [J]")
+    ax[0].set_yscale("symlog", linthresh=1e-3)
+    ax[0].legend()
+    ax[0].grid(alpha=0.3)
+    ax[0].set_title("Collision with O1: energy towards the obstacle and contact force (t = 0: first contact)")
+    ax[1].axvspan(0, 20, color="orange", alpha=0.2, label="first 20 ms")
+    ax[1].set_ylabel("|F| [N]")
+    ax[1].set_xlabel("t - t_contact [ms]")
+    ax[1].legend()
+    ax[1].grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def fig_stop(d, s, out):
+    """Stopping case E: distance to O1 converging to d_safe, energy and limit."""
+    t = d["t"]
+    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    ax[0].plot(t, d["d_measured"], label="d (end effector to O1)")
+    ax[0].axhline(s["d_safe_m"], color="r", ls="--", label="d_safe = %.2f m" % s["d_safe_m"])
+    ax[0].set_ylabel("d [m]")
+    ax[0].set_ylim(0, max(0.8, s["d_safe_m"] * 2))
+    ax[0].legend()
+    ax[0].grid(alpha=0.3)
+    ax[0].set_title("Case E (E_safe = 0): the robot stops at d_safe")
+    applies = d["constraint_applies"] > 0
+    ax[1].plot(t, d["S"], label="S")
+    ax[1].plot(t, np.where(applies, d["E_lim"], np.nan), "r--", label="E_lim")
+    ax[1].set_ylabel("energy [J]")
+    ax[1].set_xlabel("t [s]")
+    ax[1].set_ylim(-0.02, 0.25)
+    ax[1].legend()
+    ax[1].grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def fmt(v, f="%.3g"):
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "—"
+    return f % v
+
+
+def summary_table(runs, order):
+    rows = [
+        ("max position error [m]", "max_position_error_m", "%.2e"),
+        ("max orientation error [rad]", "max_orientation_error_rad", "%.2e"),
+        ("peak EE speed [m/s]", "peak_ee_speed_m_s", "%.2f"),
+        ("max joint velocity / limit", "max_joint_velocity_ratio", "%.4f"),
+        ("max joint torque / limit", "max_joint_torque_ratio", "%.3f"),
+        ("max joint position / limit", "max_joint_position_ratio", "%.4f"),
+        ("ticks with joint-limit rows active", "ticks_joint_limit_row_active", "%d"),
+        ("ticks with torque bounds active", "ticks_torque_bound_active", "%d"),
+        ("max S − E_lim [J] (plant state)", "max_energy_violation_J", "%.2e"),
+        ("E_lim there [J]", "E_lim_at_max_violation_J", "%.3g"),
+        ("fraction of ticks constraint binding", "fraction_constraint_binding", "%.3f"),
+        ("min distance [m]", "min_distance_m", "%.4f"),
+        ("final distance [m]", "final_distance_m", "%.4f"),
+        ("final EE speed [m/s]", "final_ee_speed_m_s", "%.1e"),
+        ("energy at first contact [J]", "energy_at_first_contact_J", "%.4f"),
+        ("peak contact force, first 20 ms [N]", "peak_transient_contact_force_N", "%.1f"),
+        ("peak contact force [N]", "peak_contact_force_N", "%.1f"),
+        ("cycles completed", "cycles_completed", "%d"),
+        ("mean cycle duration [s]", "mean_cycle_duration_s", "%.3f"),
+        ("max solver iterations", "max_solver_iterations", "%d"),
+        ("ticks with fault flags", "fault_ticks", "%d"),
+        ("real-time factor (wall)", "real_time_factor", "%.1f"),
+        ("real-time factor (CPU)", "real_time_factor_cpu", "%.1f"),
+    ]
+    names = [n for n in order if n in runs]
+    head = "| figure | " + " | ".join(n.replace("_prime", "'") for n in names) + " |"
+    lines = [head, "|" + "---|" * (len(names) + 1)]
+    for lab, key, f in rows:
+        cells = []
+        for n in names:
+            v = runs[n][1].get(key)
+            cells.append(fmt(v, f) if v is None or not f.endswith("d") else fmt(v, "%.0f"))
+        lines.append("| %s | %s |" % (lab, " | ".join(cells)))
+    return "\n".join(lines)
+
+
+def checks(runs):
+    """The DESIGN section 5 expectations, evaluated on the figures (same as tests/sim)."""
+    out = []
+
+    def g(n, k):
+        v = runs.get(n, (None, {}))[1].get(k)
+        return float("nan") if v is None else v
+
+    def add(case, what, ok):
+        out.append("| %s | %s | %s |" % (case, what, "yes" if ok else "**NO**"))
+
+    if "A" in runs:
+        add("A", "position error ≤ 5e-3 m (%.2e)" % g("A", "max_position_error_m"), g("A", "max_position_error_m") <= 5e-3)
+        add("A", "orientation error ≤ 2.3e-2 rad (%.2e)" % g("A", "max_orientation_error_rad"), g("A", "max_orientation_error_rad") <= 2.3e-2)
+        add("A", "a joint ≥ 80%% of its velocity limit (%.2f)" % g("A", "max_joint_velocity_ratio"), g("A", "max_joint_velocity_ratio") >= 0.8)
+        add("A", "peak EE speed ≥ 1 m/s (%.2f)" % g("A", "peak_ee_speed_m_s"), g("A", "peak_ee_speed_m_s") >= 1.0)
+    if "A_prime" in runs:
+        add("A'", "bounds active on some ticks (%d)" % g("A_prime", "ticks_joint_limit_row_active"), g("A_prime", "ticks_joint_limit_row_active") + g("A_prime", "ticks_torque_bound_active") > 0)
+        add("A'", "velocity ≤ limit (+0.1%%) on the plant (%.4f)" % g("A_prime", "max_joint_velocity_ratio"), g("A_prime", "max_joint_velocity_ratio") <= 1.001)
+    if "C" in runs:
+        lim = max(1e-4, 0.01 * g("C", "E_lim_at_max_violation_J"))
+        add("C", "S − E_lim ≤ max(1e-4, 1%% E_lim) (%.2e ≤ %.2e)" % (g("C", "max_energy_violation_J"), lim), g("C", "max_energy_violation_J") <= lim)
+        add("C", "binding ≥ 5%% of ticks (%.3f)" % g("C", "fraction_constraint_binding"), g("C", "fraction_constraint_binding") >= 0.05)
+        add("C", "cycles completed (%d)" % g("C", "cycles_completed"), g("C", "cycles_completed") >= 1)
+    if "B" in runs and "D" in runs:
+        add("B, D", "contact in both", g("B", "contact_ticks") > 0 and g("D", "contact_ticks") > 0)
+        add("D", "energy at contact ≤ E_safe + 1e-3 (%.4f J)" % g("D", "energy_at_first_contact_J"), g("D", "energy_at_first_contact_J") <= g("D", "E_safe_J") + 1e-3)
+        r = g("D", "peak_transient_contact_force_N") / max(1e-9, g("B", "peak_transient_contact_force_N"))
+        add("D", "20 ms impact force ≤ 30%% of B's (%.0f%%)" % (100 * r), r <= 0.3)
+    if "E" in runs:
+        add("E", "no contact", g("E", "contact_ticks") == 0)
+        add("E", "min distance ≥ d_safe − 1e-3 (%.4f)" % g("E", "min_distance_m"), g("E", "min_distance_m") >= g("E", "d_safe_m") - 1e-3)
+        add("E", "rest within 5 mm of d_safe (%.4f m, %.1e m/s)" % (g("E", "final_distance_m"), g("E", "final_ee_speed_m_s")),
+            abs(g("E", "final_distance_m") - g("E", "d_safe_m")) <= 5e-3 and g("E", "final_ee_speed_m_s") < 1e-3)
+    return "| case | expectation | met |\n|---|---|---|\n" + "\n".join(out)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("run_dir")
+    ap.add_argument("--out", default=None)
+    ap.add_argument("--urdf", default=os.path.join(os.path.dirname(__file__), "..", "..", "robot", "lwr4.urdf"))
+    a = ap.parse_args()
+    out = a.out or a.run_dir
+    os.makedirs(out, exist_ok=True)
+    order = ["A", "A_prime", "B", "C", "D", "E"]
+    runs = {}
+    for n in order:
+        d, s = load(a.run_dir, n)
+        if d is not None:
+            runs[n] = (d, s)
+    if not runs:
+        print("make_report: no scenario results in %s" % a.run_dir, file=sys.stderr)
+        return 1
+    lim = urdf_limits(a.urdf)
+    figs = []
+    for n in ("C", "D", "E"):
+        if n in runs:
+            p = "fig_energy_%s.png" % n
+            fig_energy(runs[n][0], runs[n][1], n, os.path.join(out, p))
+            figs.append((p, "Case %s: S and E_lim over time, distance to the obstacle" % n))
+    vel = [n for n in ("A", "C") if n in runs]
+    if vel:
+        fig_velocity(runs, vel, os.path.join(out, "fig_ee_velocity.png"))
+        figs.append(("fig_ee_velocity.png", "End-effector velocity components, cases %s" % ", ".join(vel)))
+    for n in ("A", "A_prime"):
+        if n in runs:
+            p = "fig_joints_%s.png" % n
+            fig_joints(runs[n][0], n.replace("_prime", "'"), lim, os.path.join(out, p))
+            figs.append((p, "Case %s: joints vs limits" % n.replace("_prime", "'")))
+    if "B" in runs or "D" in runs:
+        fig_collision(runs, os.path.join(out, "fig_collision_B_D.png"))
+        figs.append(("fig_collision_B_D.png", "Collision with O1: B (no constraint) vs D (E_safe = 0.01 J)"))
+    if "E" in runs:
+        fig_stop(runs["E"][0], runs["E"][1], os.path.join(out, "fig_stop_E.png"))
+        figs.append(("fig_stop_E.png", "Case E: stop at d_safe"))
+    table = summary_table(runs, order)
+    md = ["# Scenario report", "",
+          "Generated by tools/report/make_report.py from %s (lwr_sim run; figures defined in docs/scenarios.md)." % a.run_dir,
+          "", "## Summary", "", table, "", "## Expectations (DESIGN section 5)", "", checks(runs), "", "## Figures", ""]
+    for p, cap in figs:
+        md += ["### " + cap, "", "![%s](%s)" % (cap, p), ""]
+    with open(os.path.join(out, "summary.md"), "w") as f:
+        f.write("\n".join(md))
+    print(table)
+    print()
+    print(checks(runs))
+    print("\nreport written to %s/summary.md (%d figures)" % (out, len(figs)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
