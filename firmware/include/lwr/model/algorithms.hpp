@@ -2,12 +2,14 @@
 //
 // Formulation: every quantity is in WORLD (= base) coordinates, spatial vectors
 // taken at the world origin (Featherstone, "Rigid Body Dynamics Algorithms", 2008,
-// sections 2.x and 5.3/6.2 "absolute coordinates"). With that choice:
+// ch. 2 spatial vectors, ch. 5 RNEA, ch. 6 CRBA, written in absolute coordinates). With that
+// choice:
 //   - a joint motion axis is S_j = (z_j, o_j x z_j), z_j the world axis, o_j its origin;
-//   - velocities and accelerations propagate by plain sums (v_j = v_{j-1} + S_j q̇_j);
+//   - velocities and accelerations propagate without frame transforms:
+//     v_j = v_{j-1} + S_j q̇_j,  a_j = a_{j-1} + S_j q̈_j + v_j x S_j q̇_j  (Ṡ_j = v_j x S_j);
 //   - composite inertias are plain sums of link inertias (no frame transforms), so CRBA
-//     reduces to M_ij = S_i . (I^c_j S_j) for i <= j (RBDA eq. 6.11);
-//   - g_j = S_j . (I^c_j a_g) with a_g = (0, -gravity) (RBDA 5.3, gravity as a base
+//     reduces to M_ij = S_i . (I^c_j S_j) for i <= j (RBDA ch. 6);
+//   - g_j = S_j . (I^c_j a_g) with a_g = (0, -gravity) (RBDA ch. 5, gravity as a base
 //     acceleration), computed from the composites without a second recursion.
 // The 7-DOF chain, the single-axis joints and the pure-translation origins make the
 // forward kinematics two column updates of R per joint (see model.hpp).
@@ -107,7 +109,7 @@ void linkInertiaWorld(const Model<S>& model, const Data<S>& data, int j, Spatial
   out.h = m * c;
 }
 
-// f = I (w, v): n = I_O w + h x v, f = m v - h x w  (RBDA eq. 2.63 at the origin).
+// f = I (w, v): n = I_O w + h x v, f = m v - h x w  (RBDA ch. 2, spatial inertia at the origin).
 template <typename S>
 void inertiaTimesMotion(const SpatialInertia<S>& I, const Vec3<S>& w, const Vec3<S>& v, Vec3<S>& n,
                         Vec3<S>& f) {
@@ -115,7 +117,7 @@ void inertiaTimesMotion(const SpatialInertia<S>& I, const Vec3<S>& w, const Vec3
   f = I.m * v - I.h.cross(w);
 }
 
-// RNEA in world coordinates (RBDA table 5.1, absolute form): velocities, the
+// RNEA in world coordinates (RBDA ch. 5, absolute form): velocities, the
 // acceleration a_j = a_{j-1} + S_j q̈_j + v_j x S_j q̇_j from a base acceleration
 // (a0_w, a0_o), link forces f_j = I_j a_j + v_j x* I_j v_j, and tau_j = S_j . sum_{k>=j} f_k.
 // Stores v, a (as propagated), f in data. Needs kinematicsPass.
@@ -170,7 +172,7 @@ void compositeInertias(const Model<S>& model, Data<S>& data) {
   }
 }
 
-// CRBA from the composites: F_j = Ic_j S_j, M_ij = M_ji = S_i . F_j, i <= j (RBDA eq. 6.11).
+// CRBA from the composites: F_j = Ic_j S_j, M_ij = M_ji = S_i . F_j, i <= j (RBDA ch. 6).
 template <typename S>
 void massFromComposites(Data<S>& data) {
   for (int j = 0; j < kDof; ++j) {
@@ -340,7 +342,8 @@ template <typename S>
   return Status::kOk;
 }
 
-// out = M^{-1} rhs by forward/back substitution on L (L y = rhs, L^T out = y).
+// out = M^{-1} rhs by forward/back substitution on L (L y = rhs, L^T out = y); e.g. the
+// predicted q̈ = M^{-1}(tau - b) of DESIGN eq. 13.
 // Precondition: data.cholesky_ok; otherwise out is set to zero (never garbage).
 template <typename S>
 void solveMassMatrix(const Data<S>& data, const NoDeduce<Vec7<S>>& rhs, NoDeduce<Vec7<S>>& out) {
@@ -458,7 +461,7 @@ template <typename S>
   }
 
   // End-effector Jacobian and bias acceleration (spatial -> classical at the tool point:
-  // p̈ = a_o + ẇ x p + w x (v_o + w x p), RBDA eq. 2.39-2.41 with q̈ = 0).
+  // p̈ = a_o + ẇ x p + w x (v_o + w x p), RBDA ch. 2 spatial vs classical acceleration, q̈ = 0).
   const int eb = model.ee_body;
   const Vec3<S>& p = data.ee_pose.p;
   data.J_ee.setZero();

@@ -23,8 +23,8 @@ inline constexpr int kNumBodies = kDof + 1;  // link_0 .. link_7
 static_assert(kDof == robot_params::kNumJoints, "robot_params and kDof disagree");
 
 // Spatial inertia of a rigid body about the WORLD origin, world axes
-// (Featherstone, RBDA 2008, eq. 2.63 with c = COM): m, h = m c, I_O = I_c + m [c]x^T [c]x.
-// In this representation composite inertias are plain sums (CRBA, RBDA 6.2).
+// (Featherstone, RBDA 2008, ch. 2, with c = COM): m, h = m c, I_O = I_c + m [c]x^T [c]x.
+// In this representation composite inertias are plain sums (CRBA, RBDA ch. 6).
 template <typename S = double>
 struct SpatialInertia {
   S m = S(0);
