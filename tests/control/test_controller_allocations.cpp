@@ -13,6 +13,38 @@ std::atomic<bool> g_armed{false};
 std::atomic<long> g_allocs{0};
 }  // namespace
 
+// Eigen allocates through std::malloc (aligned_malloc), not operator new: count the C
+// allocator too (glibc: the executable's definitions interpose, __libc_* do the work).
+#if defined(__GLIBC__)
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void* malloc(std::size_t n) {
+  if (g_armed.load()) g_allocs.fetch_add(1);
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t s) {
+  if (g_armed.load()) g_allocs.fetch_add(1);
+  return __libc_calloc(n, s);
+}
+void* realloc(void* p, std::size_t n) {
+  if (g_armed.load()) g_allocs.fetch_add(1);
+  return __libc_realloc(p, n);
+}
+int posix_memalign(void** out, std::size_t a, std::size_t n) {
+  if (g_armed.load()) g_allocs.fetch_add(1);
+  *out = __libc_memalign(a, n);
+  return *out != nullptr ? 0 : 12;  // ENOMEM
+}
+void* aligned_alloc(std::size_t a, std::size_t n) {
+  if (g_armed.load()) g_allocs.fetch_add(1);
+  return __libc_memalign(a, n);
+}
+}
+#endif
+
 void* operator new(std::size_t n) {
   if (g_armed.load()) g_allocs.fetch_add(1);
   void* p = std::malloc(n == 0 ? 1 : n);
@@ -35,28 +67,40 @@ TEST(ControllerAllocations, StepNeverAllocates) {
   int* probe = new int(3);
   g_armed = false;
   delete probe;
+  ASSERT_GE(g_allocs.load(), 1);
+#if defined(__GLIBC__)
+  g_allocs = 0;
+  g_armed = true;
+  void* volatile raw = std::malloc(16);
+  g_armed = false;
+  std::free(raw);
   ASSERT_EQ(g_allocs.load(), 1);
+#endif
   g_allocs = 0;
 
-  Plant plant;
   static Controller ctrl;  // large object: static storage, as on the target
-  ControllerConfig cfg;
-  const Pose<double> p0 = plant.eePose();
-  ASSERT_EQ(ctrl.configure(cfg, squareCycle(p0)), Status::kOk);
-  const Vec3<double> centre = p0.p + Vec3<double>(0.0, 0.45, 0.0);
-  hal::TorqueCommandMsg cmd;
-  StepReport rep;
-  int applies = 0;
-  for (int k = 0; k < 3000; ++k) {
-    hal::ObstacleMsg ob = sphereObstacle(centre, 0.05, plant.t_s);
-    if (k % 97 == 0) ob.valid = false;  // also the stale path
-    const hal::JointStateMsg js = plant.measure();
-    g_armed = true;
-    ctrl.step(js, ob, plant.t_s, cmd, rep);
-    g_armed = false;
-    if (rep.constraint_applies) ++applies;
-    plant.step(cmd.tau_Nm, 1e-3);
+  for (EnergyVariant v : {EnergyVariant::kSignedDirectional, EnergyVariant::kPointKineticCone,
+                          EnergyVariant::kArmKineticCone, EnergyVariant::kNone}) {
+    Plant plant;
+    ControllerConfig cfg;
+    cfg.energy.variant = v;
+    const Pose<double> p0 = plant.eePose();
+    ASSERT_EQ(ctrl.configure(cfg, squareCycle(p0)), Status::kOk);
+    const Vec3<double> centre = p0.p + Vec3<double>(0.0, 0.45, 0.0);
+    hal::TorqueCommandMsg cmd;
+    StepReport rep;
+    int applies = 0;
+    for (int k = 0; k < 1500; ++k) {
+      hal::ObstacleMsg ob = sphereObstacle(centre, 0.05, plant.t_s);
+      if (k % 97 == 0) ob.valid = false;  // also the stale path
+      const hal::JointStateMsg js = plant.measure();
+      g_armed = true;
+      ctrl.step(js, ob, plant.t_s, cmd, rep);
+      g_armed = false;
+      if (rep.constraint_applies) ++applies;
+      plant.step(cmd.tau_Nm, 1e-3);
+    }
+    if (v != EnergyVariant::kNone) EXPECT_GT(applies, 1000) << toString(v);
+    EXPECT_EQ(g_allocs.load(), 0) << toString(v);
   }
-  EXPECT_GT(applies, 2000);
-  EXPECT_EQ(g_allocs.load(), 0);
 }

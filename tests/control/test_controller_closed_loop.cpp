@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 
 #include "controller_fixture.hpp"
 
@@ -118,3 +119,38 @@ TEST(ControllerClosedLoop, EnergyBelowLimitEveryTickWithNonZeroESafe) {
   EXPECT_LE(r.max_excess, 1e-9);
   EXPECT_EQ(r.not_tracking, 0);
 }
+
+#if defined(LWR_CONTROL_HAS_QP_TEXT_FORMAT)
+// Any tick's QP can be dumped (solver tool's replay format) and re-solved cold to the
+// torque the controller applied.
+TEST(ControllerClosedLoop, DumpsAndReplaysTheQpOfATick) {
+  Plant plant;
+  Controller ctrl;
+  ControllerConfig cfg;
+  const Pose<double> p0 = plant.eePose();
+  ASSERT_EQ(ctrl.configure(cfg, squareCycle(p0)), Status::kOk);
+  const Vec3<double> centre = p0.p + Vec3<double>(0.0, 0.45, 0.0);
+  hal::TorqueCommandMsg cmd;
+  StepReport rep;
+  int checked = 0;
+  static char buf[Controller::kQpDumpCapacity];
+  for (int k = 0; k < 2000; ++k) {
+    ctrl.step(plant.measure(), sphereObstacle(centre, 0.05, plant.t_s), plant.t_s, cmd, rep);
+    if (k % 250 == 249 && rep.mode == Mode::kTracking) {
+      const std::size_t n = ctrl.dumpLastQp(buf, sizeof buf, "control_tick");
+      ASSERT_GT(n, 100u);
+      EXPECT_EQ(std::strncmp(buf, "qp control_tick 7 8 1 7\n", 24), 0);
+      EXPECT_EQ(ctrl.dumpLastQp(buf, 10, "x"), 0u);  // too small: refused, not truncated
+      QpWorkspace ws{};
+      QpSolution sol{};
+      qp::Settings st;
+      st.warm_start = false;
+      ASSERT_EQ(qp::solve(ctrl.lastProblem(), ws, sol, st), qp::SolveStatus::kOptimal);
+      EXPECT_LT((sol.x - rep.tau_Nm).norm(), 1e-6 * (1 + rep.tau_Nm.norm()));
+      ++checked;
+    }
+    plant.step(cmd.tau_Nm, kDt);
+  }
+  EXPECT_GE(checked, 6);
+}
+#endif

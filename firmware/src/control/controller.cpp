@@ -269,8 +269,14 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
   last_qd_ = qd;
   last_g_ = data_.g;
   last_M_ = data_.M;
+  // L^{-1} column by column: Eigen's matrix right-hand-side triangular solve has a heap
+  // fallback on newlib, the vector one has none (docs/targets.md, finding 1).
   Linv_.setIdentity();
-  data_.L.triangularView<Eigen::Lower>().solveInPlace(Linv_);
+  for (int j = 0; j < kDof; ++j) {
+    Vec7<double> col = Linv_.col(j);
+    data_.L.triangularView<Eigen::Lower>().solveInPlace(col);
+    Linv_.col(j) = col;
+  }
   Minv_.noalias() = Linv_.transpose() * Linv_;
   report.arm_kinetic_energy_J = 0.5 * qd.dot(data_.M * qd);
   report.ee_pose = data_.ee_pose;

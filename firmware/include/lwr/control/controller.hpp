@@ -7,6 +7,7 @@
 // and fault semantics: docs/controller.md.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "lwr/common/status.hpp"
@@ -21,6 +22,10 @@
 #include "lwr/model/model.hpp"
 #include "lwr/qp/problem.hpp"
 #include "lwr/qp/solver.hpp"
+#if __has_include("lwr/qp/text_format.hpp")
+#include "lwr/qp/text_format.hpp"
+#define LWR_CONTROL_HAS_QP_TEXT_FORMAT 1
+#endif
 
 namespace lwr::control {
 
@@ -112,6 +117,16 @@ class Controller {
   const QpSolution& lastSolution() const { return solution_; }
   const Mat7<double>& lastMinv() const { return Minv_; }
   qp::Settings& solverSettings() { return settings_; }
+#if defined(LWR_CONTROL_HAS_QP_TEXT_FORMAT)
+  // The QP of the last assembled tick in the solver tool's replay format
+  // (docs/qp_file_format.md) into a caller buffer; returns characters written, 0 if
+  // the buffer is too small. Size: kQpDumpCapacity.
+  static constexpr std::size_t kQpDumpCapacity =
+      qp::formatProblemCapacity<kQpVars, kQpRows, kQpCones, kQpConeDim>();
+  [[nodiscard]] std::size_t dumpLastQp(char* buf, std::size_t cap, const char* name) const {
+    return qp::formatProblem(problem_, name, buf, cap);
+  }
+#endif
 
  private:
   void brakingTorque(const Vec7<double>& g, const Mat7<double>& M, const Vec7<double>& qd,

@@ -151,7 +151,12 @@ template <int CD>
   if (llt.info() != Eigen::Success) return Status::kNotPositiveDefinite;
   Mat3x7<double> F3 = dt_s * JMinv;
   Vec3<double> g3 = J_v * qd - dt_s * (JMinv * b) - obstacle_velocity_m_s;
-  llt.matrixL().solveInPlace(F3);
+  // Column by column (vector right-hand sides): no heap fallback on newlib (docs/targets.md).
+  for (int j = 0; j < kDof; ++j) {
+    Vec3<double> col = F3.col(j);
+    llt.matrixL().solveInPlace(col);
+    F3.col(j) = col;
+  }
   llt.matrixL().solveInPlace(g3);
   cone.F.setZero();
   cone.g.setZero();
@@ -168,7 +173,11 @@ template <int CD>
                                            EnergyCone<CD>& cone) {
   static_assert(CD >= kDof, "arm cone needs 7 rows");
   Mat7<double> Linv = Mat7<double>::Identity();
-  L.template triangularView<Eigen::Lower>().solveInPlace(Linv);
+  for (int j = 0; j < kDof; ++j) {  // vector right-hand sides: no heap fallback on newlib
+    Vec7<double> col = Linv.col(j);
+    L.template triangularView<Eigen::Lower>().solveInPlace(col);
+    Linv.col(j) = col;
+  }
   cone.F.setZero();
   cone.g.setZero();
   cone.F.template topRows<kDof>() = dt_s * Linv;
