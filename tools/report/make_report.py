@@ -61,7 +61,8 @@ def fig_energy(d, s, name, out):
     ax[0].plot(t, elim, "r--", label="E_lim(d) (eq. 4-6)", lw=1)
     ax[0].set_ylabel("energy [J]")
     top = np.nanmax(elim) if np.any(applies) else max(1e-3, np.nanmax(d["S"]))
-    ax[0].set_ylim(min(-0.05 * top, np.nanmin(d["S"][applies]) if np.any(applies) else 0), 1.3 * top)
+    # Negative S (moving away) is never limited; clip it so the bound stays readable.
+    ax[0].set_ylim(-0.5 * top, 1.3 * top)
     ax[0].legend(loc="upper right")
     ax[0].set_title("Case %s: energy towards the obstacle" % name)
     ax[0].grid(alpha=0.3)
