@@ -84,7 +84,10 @@ StopRun runStop(EnergyVariant variant, double E_safe, double d_safe, double t_en
       ++r.applies;
       if (rep.constraint_binding) ++r.binding;
       if (rep.mode == Mode::kTracking)
-        r.max_excess = std::fmax(r.max_excess, rep.predicted_S_J - rep.E_lim_J);
+        r.max_excess = std::fmax(
+            r.max_excess, (variant == EnergyVariant::kSignedDirectional ? rep.predicted_S_J
+                                                                        : rep.predicted_energy_J) -
+                              rep.E_lim_J);
     }
     r.min_d = std::fmin(r.min_d, rep.d_m);
     if (plant.t_s < t_rest) {
@@ -118,6 +121,18 @@ TEST(ControllerClosedLoop, EnergyBelowLimitEveryTickWithNonZeroESafe) {
   EXPECT_GT(r.binding, 10);
   EXPECT_LE(r.max_excess, 1e-9);
   EXPECT_EQ(r.not_tracking, 0);
+}
+
+// The cone variants: the point's (3-D cone) or the arm's (7-D cone) kinetic energy at
+// the applied torque stays below E_lim every tick the QP point is used.
+TEST(ControllerClosedLoop, ConeVariantsKeepTheirEnergyBelowTheLimit) {
+  for (EnergyVariant v : {EnergyVariant::kPointKineticCone, EnergyVariant::kArmKineticCone}) {
+    const StopRun r = runStop(v, 0.01, 0.2, 3.0);
+    EXPECT_GT(r.applies, 2500) << toString(v);
+    EXPECT_GT(r.binding, 10) << toString(v);
+    EXPECT_LE(r.max_excess, 1e-6) << toString(v);  // solver cone tolerance, J
+    EXPECT_LT(r.not_tracking, 30) << toString(v);  // fallbacks are reported, not hidden
+  }
 }
 
 #if defined(LWR_CONTROL_HAS_QP_TEXT_FORMAT)
