@@ -137,6 +137,54 @@ TEST(SimPlant, FreeSwingConservesEnergy) {
   EXPECT_LT(d8, 0.7 * d4);
 }
 
+// Contact measurement: a box and a sphere pushed down onto the end-effector sphere of the
+// straight-up arm (q = 0, no gravity): the force acts along the arm's axis, through every
+// joint axis, so the arm cannot move and the spring-damper contact settles at
+// force = stiffness x penetration (ODE ERP/CFM contact model, docs/scenarios.md).
+TEST(SimPlant, ContactForceWithBoxesAndSpheres) {
+  for (ObstacleKind kind : {ObstacleKind::kBox, ObstacleKind::kSphere}) {
+    WorldConfig cfg;
+    cfg.gravity_m_s2.setZero();
+    cfg.contact.friction_mu = 0.0;
+    cfg.geometry.spheres.push_back(SphereSpec{7, Eigen::Vector3d::Zero(), 0.05});
+    ObstacleSpec o;
+    o.kind = kind;
+    o.radius_m = 0.1;
+    o.half_extents_m = Eigen::Vector3d::Constant(0.1);
+    // The flange is at z = 1.1785 (q = 0); the obstacle stops with a 5 mm overlap.
+    const double penetration = 0.005;
+    const double z_stop = 1.1785 + 0.05 + 0.1 - penetration;
+    o.path_t_s = {0.0, 0.5};
+    o.path_p_m = {Eigen::Vector3d(0, 0, z_stop + 0.1), Eigen::Vector3d(0, 0, z_stop)};
+    cfg.obstacles.push_back(o);
+    OdeWorld w(chain(), cfg);
+    w.setState(Vec7d::Zero(), Vec7d::Zero());
+    int first_contact = -1;
+    for (int k = 0; k < 1000; ++k) {
+      // A PD on the bending joints (1, 3, 5) keeps the compressed straight column from
+      // buckling (test torque only; gains small enough for explicit torques at 0.25 ms).
+      Vec7d tau = -50.0 * w.q() - 2.0 * w.qd();
+      tau[0] = tau[2] = tau[4] = tau[6] = 0.0;
+      w.step(tau);
+      if (first_contact < 0 && w.contactForceN() > 0.0) first_contact = k;
+    }
+    EXPECT_GT(first_contact, 400);  // surfaces meet at ~0.475 s
+    EXPECT_NEAR(w.contactForceN(), cfg.contact.stiffness_N_m * penetration,
+                0.05 * cfg.contact.stiffness_N_m * penetration);
+    EXPECT_LT(w.q().cwiseAbs().maxCoeff(), 1e-3);  // the arm stayed straight
+    // No contact with a far obstacle.
+    WorldConfig far = cfg;
+    far.obstacles[0].path_t_s.clear();
+    far.obstacles[0].path_p_m.clear();
+    far.obstacles[0].position_m = Eigen::Vector3d(1.0, 1.0, 1.0);
+    OdeWorld w2(chain(), far);
+    w2.setState(Vec7d::Zero(), Vec7d::Zero());
+    for (int k = 0; k < 50; ++k) w2.step(Vec7d::Zero());
+    EXPECT_EQ(w2.contactForceN(), 0.0);
+    EXPECT_EQ(w2.contactPoints(), 0);
+  }
+}
+
 TEST(SimPlant, SameInputsGiveBitIdenticalStates) {
   auto run = [] {
     WorldConfig cfg;
