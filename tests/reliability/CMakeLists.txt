@@ -4,10 +4,21 @@ if(NOT LWR_PLATFORM STREQUAL "host")
   return()
 endif()
 
-# The fault-injection layer (host_sim/faults, header-only).
-add_library(lwr_sim_faults INTERFACE)
-target_include_directories(lwr_sim_faults INTERFACE ${LWR_ROOT}/host_sim/faults/include)
-target_link_libraries(lwr_sim_faults INTERFACE lwr_hal_interfaces)
+# lwr_sim_faults (host_sim/faults/CMakeLists.txt) is the fault-injection layer.
 
 lwr_add_gtest(NAME test_fault_injection SOURCES test_fault_injection.cpp
   LIBS lwr_sim_faults LABELS reliability)
+
+# The campaign command and its library (tools/fault_campaign).
+if(TARGET lwr_sim AND TARGET lwr_sim_faults)
+  add_subdirectory(${LWR_ROOT}/tools/fault_campaign ${CMAKE_BINARY_DIR}/tools/fault_campaign)
+endif()
+
+# The campaign's pass criteria, in two shards so CTest -j2 runs them in parallel
+# (~25 s of CPU each; several minutes of wall time on a loaded 2-core machine).
+if(TARGET lwr_fault_campaign_lib)
+  lwr_add_gtest(NAME test_fault_campaign SOURCES test_fault_campaign.cpp
+    LIBS lwr_fault_campaign_lib LABELS reliability ARGS --shard=0/2 TIMEOUT 900)
+  add_test(NAME test_fault_campaign_shard1 COMMAND test_fault_campaign --shard=1/2)
+  set_tests_properties(test_fault_campaign_shard1 PROPERTIES LABELS reliability TIMEOUT 900)
+endif()

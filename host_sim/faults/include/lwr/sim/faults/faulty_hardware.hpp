@@ -39,7 +39,8 @@ class FaultyRobotHardware final : public hal::RobotHardware {
         obstacle_(cfg.obstacle, dt_s, cfg.seed * 4u + 1u),
         joint_(cfg.joint, dt_s, cfg.seed * 4u + 2u),
         actuator_(cfg.actuator, tau_max_Nm, dt_s),
-        ticks_(cfg.ticks, dt_s, cfg.seed * 4u + 3u) {}
+        ticks_(cfg.ticks, dt_s, cfg.seed * 4u + 3u),
+        dt_s_(dt_s) {}
   ~FaultyRobotHardware() = default;
 
   [[nodiscard]] hal::HalStatus configure() override { return inner_.configure(); }
@@ -73,7 +74,7 @@ class FaultyRobotHardware final : public hal::RobotHardware {
 
   [[nodiscard]] hal::HalStatus writeTorque(const hal::TorqueCommandMsg& cmd) override {
     hal::TorqueCommandMsg applied = cmd;
-    applied.tau_Nm = actuator_.apply(cmd.tau_Nm) + frictionTorque(cfg_.plant, true_qd_);
+    applied.tau_Nm = actuator_.apply(cmd.tau_Nm) + frictionTorque(cfg_.plant, true_qd_, dt_s_);
     return inner_.writeTorque(applied);
   }
 
@@ -91,6 +92,7 @@ class FaultyRobotHardware final : public hal::RobotHardware {
   TickInjector ticks_;
   Vec7<double> true_qd_ = Vec7<double>::Zero();
   double t_s_ = 0.0;
+  double dt_s_;
 };
 
 }  // namespace lwr::sim::faults

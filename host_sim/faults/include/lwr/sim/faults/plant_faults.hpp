@@ -14,6 +14,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 
 #include "lwr/sim/ode_world.hpp"
@@ -22,12 +23,13 @@
 namespace lwr::sim::faults {
 
 struct PlantModelError {
-  double payload_kg = 0.0;                                      // 0..3 kg in the campaign
-  Eigen::Vector3d payload_com_m = Eigen::Vector3d(0, 0, 0.05);  // in the link_7 frame
-  double link_mass_scale[7] = {1, 1, 1, 1, 1, 1, 1};            // 0.9..1.1 (link_1..link_7)
-  double viscous_Nms_rad[7] = {0, 0, 0, 0, 0, 0, 0};            // tau_f = -c qd
-  double coulomb_Nm[7] = {0, 0, 0, 0, 0, 0, 0};                 // tau_f = -Fc tanh(qd / w)
-  double coulomb_smoothing_rad_s = 0.01;                        // w
+  double payload_kg = 0.0;                                        // 0..3 kg in the campaign
+  Eigen::Vector3d payload_com_m = Eigen::Vector3d(0, 0, 0.05);    // in the link_7 frame
+  double link_mass_scale[7] = {1, 1, 1, 1, 1, 1, 1};              // 0.9..1.1 (link_1..link_7)
+  double viscous_Nms_rad[7] = {0, 0, 0, 0, 0, 0, 0};              // tau_f = -c qd
+  double coulomb_Nm[7] = {0, 0, 0, 0, 0, 0, 0};                   // tau_f = -Fc tanh(qd / w)
+  double coulomb_smoothing_rad_s = 0.01;                          // w
+  double friction_clamp_inertia_kgm2[7] = {0, 0, 0, 0, 0, 0, 0};  // see frictionTorque()
   bool anyActive() const {
     bool a = payload_kg != 0.0;
     for (int i = 0; i < 7; ++i) {
@@ -63,12 +65,23 @@ inline void applyPlantModelError(UrdfChain& chain, const PlantModelError& e) {
   }
 }
 
+// The friction torque is held over the control tick (zero-order hold); with the small link
+// inertias of the URDF (no rotor inertia, e.g. 7e-5 kg m^2 on joint 7) an explicit viscous
+// or steep-Coulomb term would reverse the joint velocity within one tick and go unstable.
+// Friction never reverses motion: |tau_f,i| is clamped to clamp_inertia_kgm2[i] |qd_i| / dt
+// (the torque that stops joint i in one tick if its effective inertia were that value; the
+// campaign uses half the diagonal of the nominal M(q0)). clamp_inertia_kgm2[i] <= 0: no clamp.
 inline Eigen::Matrix<double, 7, 1> frictionTorque(const PlantModelError& e,
-                                                  const Eigen::Matrix<double, 7, 1>& qd) {
+                                                  const Eigen::Matrix<double, 7, 1>& qd,
+                                                  double dt_s = 1e-3) {
   Eigen::Matrix<double, 7, 1> t;
   for (int i = 0; i < 7; ++i) {
     t[i] = -e.viscous_Nms_rad[i] * qd[i] -
            e.coulomb_Nm[i] * std::tanh(qd[i] / e.coulomb_smoothing_rad_s);
+    if (e.friction_clamp_inertia_kgm2[i] > 0.0 && dt_s > 0.0) {
+      const double lim = e.friction_clamp_inertia_kgm2[i] * std::abs(qd[i]) / dt_s;
+      t[i] = std::clamp(t[i], -lim, lim);
+    }
   }
   return t;
 }

@@ -1,0 +1,96 @@
+// Fault campaign (issue 7): scenarios x faults in the ODE simulator, with the safety figures
+// measured on the PLANT (true joint state, true obstacle, true inertia incl. payload), not
+// on what the controller believes. Used by the command lwr_fault_campaign (main.cpp) and
+// the CTest tests in tests/reliability.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "lwr/sim/faults/faulty_hardware.hpp"
+
+namespace lwr::campaign {
+
+// What the pass criteria of issue 7 say about a fault.
+enum class Category {
+  kBaseline,   // no fault
+  kBoundable,  // noise within the stated sigma, dropouts, latency <= 50 ms, payload <= 3 kg:
+               // violation <= max(1e-3 J, 5 % E_lim) or braked-and-flagged
+  kOther,      // everything else (reported; command checks only)
+  kHumanFast,  // a human faster than the arm can brake: energy at contact + braking reported
+};
+const char* toString(Category c);
+
+struct FaultCase {
+  std::string name;
+  Category category = Category::kBaseline;
+  sim::faults::FaultConfig faults;
+  std::string description;
+};
+
+struct RunSpec {
+  std::string scenario_file;  // a scenario (docs/scenarios.md)
+  std::string scenario_name;
+  FaultCase fault;
+  std::uint64_t seed = 1;
+  double duration_s = 6.0;
+};
+
+struct RunRow {
+  std::string scenario, fault, description;
+  Category category = Category::kBaseline;
+  std::uint64_t seed = 0;
+  long ticks = 0;
+  // Command checks (every tick, the command the firmware wrote).
+  long non_finite_command_ticks = 0;
+  long out_of_limit_command_ticks = 0;  // |tau_i| > tau_max_i (+1e-9 relative)
+  double max_command_torque_ratio = 0.0;
+  // Energy on the plant (DESIGN eq. 2-9 evaluated with the true state and obstacle).
+  double E_lim_ref_J = 0.0;             // E_lim at the tick of the max violation
+  double max_energy_violation_J = 0.0;  // max(S - E_lim) over ticks where it applies (not the
+                                        // first tick of a stretch); <= 0 means never violated
+  double tolerance_J = 0.0;             // max(1e-3, 0.05 E_lim_ref)
+  double unexcused_excess_J = 0.0;      // max over ticks of (S - E_lim) - max(1e-3, 0.05 E_lim)
+                                        // ignoring ticks where the controller had flagged a
+                                        // fault AND was braking within the last 50 ms;
+                                        // > 0 fails the criterion of a boundable fault
+  long violation_ticks = 0;             // ticks with S - E_lim > tolerance
+  double min_distance_m = 0.0;          // true surface distance EE capsule - obstacle
+  bool contact = false;
+  double contact_energy_J = 0.0;       // true S at the first contact tick (NaN: no contact)
+  double contact_rel_speed_m_s = 0.0;  // true v (relative, along n) at first contact
+  double contact_arm_speed_m_s = 0.0;  // arm's own speed along n at first contact
+  double peak_contact_force_N = 0.0;
+  // Braking before contact (human cases): over the 100 ms before the first contact.
+  double pre_contact_braking_fraction = 0.0;  // ticks in a braking mode or energy-binding
+  double pre_contact_max_torque_ratio = 0.0;  // max_i |tau_i| / tau_max_i
+  double pre_contact_arm_decel_m_s2 = 0.0;    // mean deceleration of the arm along n
+  // Controller.
+  std::uint32_t fault_flags = 0;  // OR over the run
+  long fault_ticks = 0, braking_ticks = 0, skipped_ticks = 0;
+  int max_solver_iterations = 0;
+  // Task.
+  int waypoints_reached = 0;    // way-points visited in order (within 3 cm) during the run
+  int baseline_waypoints = -1;  // the same scenario without fault (filled by the campaign)
+  bool task_completed = false;  // waypoints_reached >= baseline_waypoints
+  double wall_s = 0.0;
+};
+
+// The matrix: scenarios C (pass-by), D (contact), E (stop at d_safe) of scenarios/, each
+// with every fault case, plus the human cases on C. Seeds fixed.
+std::vector<RunSpec> buildMatrix(const std::string& scenario_dir);
+
+RunRow runOne(const RunSpec& spec);
+
+// Fills baseline_waypoints / task_completed from the baseline row of each scenario.
+void markTaskCompletion(std::vector<RunRow>& rows);
+
+void writeCsv(const std::vector<RunRow>& rows, const std::string& path);
+void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path);
+std::vector<RunRow> readCsv(const std::string& path);
+
+// Pass criteria of issue 7 for one row; returns "" when it passes, else the reason.
+std::string checkRow(const RunRow& r);
+
+}  // namespace lwr::campaign
