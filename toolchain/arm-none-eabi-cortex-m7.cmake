@@ -18,8 +18,10 @@ set(CMAKE_NM arm-none-eabi-nm CACHE FILEPATH "")
 # Sections per function/object so --gc-sections keeps only what the step reaches.
 set(_lwr_m7_arch "-mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb")
 set(CMAKE_C_FLAGS_INIT "${_lwr_m7_arch} -ffunction-sections -fdata-sections")
+# -fstack-usage / -fcallgraph-info=su: per-function frames and call edges for the static
+# worst-case stack analysis of toolchain/memory_report.py (.su/.ci files beside the objects).
 set(CMAKE_CXX_FLAGS_INIT
-    "${_lwr_m7_arch} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit")
+    "${_lwr_m7_arch} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit -fstack-usage -fcallgraph-info=su")
 set(CMAKE_ASM_FLAGS_INIT "${_lwr_m7_arch}")
 # newlib-nano, no start files (hal/cortex_m7 provides the reset handler and vector table),
 # and deliberately NO nosys.specs and no _sbrk: anything that needs the heap fails to link.

@@ -5,7 +5,7 @@
 #
 #   qemu-cortex-m7.sh image.elf [args...]
 #
-# - Output: the image's semihosting SYS_WRITE0/SYS_WRITE (stdout).
+# - Output: the image's semihosting SYS_WRITE0/SYS_WRITE on stdout; QEMU's own messages on stderr.
 # - Arguments after the image reach it through semihosting SYS_GET_CMDLINE.
 # - Always -icount shift=0: the virtual clock advances exactly 1 ns per executed
 #   instruction, so SysTick (25 MHz processor clock) counts instructions / 40 and the
@@ -23,8 +23,10 @@ if [ ! -f "$image" ]; then
   exit 2
 fi
 QEMU=${LWR_QEMU_SYSTEM_ARM:-qemu-system-arm}
+# Semihosting output goes to a stdio chardev (without one QEMU 7.2 writes it to stderr).
 args=(-M mps2-an500 -nographic -monitor none -serial none
-      -semihosting-config enable=on,target=native
+      -chardev stdio,id=semihost,signal=off
+      -semihosting-config enable=on,target=native,chardev=semihost
       -icount shift=0,align=off,sleep=off
       -kernel "$image")
 if [ $# -gt 0 ]; then

@@ -74,3 +74,22 @@ if(LWR_PLATFORM STREQUAL "cortex_m7")
 endif()
 lwr_add_target_test(NAME target_step_budget SOURCES step_budget_on_target.cpp
   LIBS lwr_firmware ${_lwr_heap_trap} LABELS "control;budget" TIMEOUT 300)
+
+if(LWR_PLATFORM STREQUAL "cortex_m7")
+  # The production-shaped image (controller + board + tick loop) and its memory budgets:
+  # flash <= 256 KiB, static RAM <= 64 KiB, stack <= 16 KiB (static analysis of
+  # Controller::step and of the whole program from Reset_Handler, plus the painted stack of
+  # a run), no allocator or exception runtime in the image.
+  add_executable(m7_firmware_image firmware_image.cpp)
+  target_link_libraries(m7_firmware_image PRIVATE lwr_firmware lwr_board_cortex_m7
+    lwr_firmware_flags)
+  target_include_directories(m7_firmware_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME m7_memory_budget
+    COMMAND ${LWR_PYTHON} ${LWR_ROOT}/toolchain/memory_report.py
+      --elf $<TARGET_FILE:m7_firmware_image> --build-dir ${CMAKE_BINARY_DIR}
+      --size ${CMAKE_SIZE} --nm ${CMAKE_NM} --objdump arm-none-eabi-objdump
+      --flash-max 262144 --ram-max 65536 --stack-max 16384
+      --stack-root _ZN3lwr7control10Controller4step --stack-root Reset_Handler
+      --run ${LWR_ROOT}/toolchain/qemu-cortex-m7.sh)
+  set_tests_properties(m7_memory_budget PROPERTIES LABELS "targets;budget" TIMEOUT 120)
+endif()

@@ -1,0 +1,119 @@
+// The production-shaped Cortex-M7 firmware image: board start-up, the controller, a HAL
+// backend and the 1 kHz tick loop, nothing else (no test harness, no plant, no heap).
+// The memory report (toolchain/memory_report.py, CTest m7_memory_budget) measures THIS
+// image against the budgets: flash <= 256 KiB, static RAM <= 64 KiB, stack <= 16 KiB.
+//
+// The HAL backend here is a loopback stand-in for the board's drive/sensor interface
+// (the drive bus is not part of this project): it reports a fixed, valid joint state and
+// obstacle and accepts the torque. The loop runs kTicks ticks on absolute 1 ms deadlines,
+// then reports the painted-stack high-water mark and exits 0 when every command was finite
+// and within the torque limits and no deadline was missed.
+#include <cmath>
+#include <cstdint>
+
+#include "controller_setup.hpp"
+#include "lwr/hal/cortex_m7/board.hpp"
+
+namespace {
+
+namespace board = lwr::hal::cortex_m7;
+namespace hal = lwr::hal;
+constexpr int kTicks = 200;
+
+class LoopbackHardware final : public hal::RobotHardware {
+ public:
+  hal::HalStatus configure() override {
+    state_ = hal::LifecycleState::kInactive;
+    return hal::HalStatus::kOk;
+  }
+  hal::HalStatus activate() override {
+    state_ = hal::LifecycleState::kActive;
+    return hal::HalStatus::kOk;
+  }
+  hal::HalStatus deactivate() override {
+    state_ = hal::LifecycleState::kInactive;
+    return hal::HalStatus::kOk;
+  }
+  hal::LifecycleState state() const override { return state_; }
+  hal::HalStatus readJointState(hal::JointStateMsg& out) override {
+    out = lwr::targets::jointState(lwr::targets::homePosture(), lwr::Vec7<double>::Zero(), now_s);
+    return hal::HalStatus::kOk;
+  }
+  hal::HalStatus readObstacle(hal::ObstacleMsg& out) override {
+    out = lwr::targets::sphereObstacle(lwr::Vec3<double>(0.3, 0.6, 0.5), 0.1, now_s);
+    return hal::HalStatus::kOk;
+  }
+  hal::HalStatus writeTorque(const hal::TorqueCommandMsg& cmd) override {
+    last_ = cmd;
+    return state_ == hal::LifecycleState::kActive ? hal::HalStatus::kOk
+                                                  : hal::HalStatus::kNotActive;
+  }
+  double now_s = 0.0;
+  hal::TorqueCommandMsg last_{};
+
+ private:
+  hal::LifecycleState state_ = hal::LifecycleState::kUnconfigured;
+};
+
+lwr::control::Controller g_controller;
+LoopbackHardware g_hw;
+hal::JointStateMsg g_js;
+hal::ObstacleMsg g_ob;
+hal::TorqueCommandMsg g_cmd;
+lwr::control::StepReport g_report;
+
+}  // namespace
+
+// One-time configuration data, static (not on the 16 KiB stack).
+lwr::control::ControllerConfig g_cfg;
+lwr::control::TrajectoryParams g_traj;
+lwr::targets::ModelPlant g_start;  // only for the start pose of the way-point cycle
+
+int main() {
+  g_cfg.energy = lwr::targets::scenarioEnergy('C');
+  g_start.q = lwr::targets::homePosture();
+  g_traj = lwr::targets::rectangleCycle(g_start.eePose());
+  if (!lwr::ok(g_controller.configure(g_cfg, g_traj))) {
+    board::writeString("configure failed\n");
+    return 1;
+  }
+  if (g_hw.configure() != hal::HalStatus::kOk || g_hw.activate() != hal::HalStatus::kOk) return 1;
+
+  board::TimerTickSource ticks(1000U);
+  std::uint32_t missed_total = 0;
+  int bad = 0;
+  const lwr::Model<double>& model = g_controller.model();
+  for (int k = 0; k < kTicks; ++k) {
+    std::uint32_t missed = 0;
+    if (ticks.waitNextTick(missed) != hal::HalStatus::kOk) return 1;
+    missed_total += missed;
+    g_hw.now_s = k * 1e-3;
+    (void)g_hw.readJointState(g_js);
+    (void)g_hw.readObstacle(g_ob);
+    g_controller.step(g_js, g_ob, g_hw.now_s, g_cmd, g_report);
+    for (int i = 0; i < lwr::kDof; ++i) {
+      const double t = g_cmd.tau_Nm(i);
+      bad += (std::isfinite(t) && std::fabs(t) <= model.tau_max_Nm(i)) ? 0 : 1;
+    }
+    if (g_hw.writeTorque(g_cmd) != hal::HalStatus::kOk) ++bad;
+  }
+  (void)g_hw.deactivate();
+
+  // METRIC lines for toolchain/memory_report.py (no harness in this image).
+  char line[64] = "METRIC stack_high_water_bytes ";
+  unsigned long v = static_cast<unsigned long>(board::stackHighWaterBytes());
+  char digits[12];
+  int n = 0;
+  do {
+    digits[n++] = static_cast<char>('0' + v % 10U);
+    v /= 10U;
+  } while (v != 0U);
+  int p = 30;
+  while (n > 0) line[p++] = digits[--n];
+  line[p++] = '\n';
+  line[p] = '\0';
+  board::writeString(line);
+  board::writeString(bad == 0 && missed_total == 0 ? "firmware image: ok\n"
+                                                   : "firmware image: FAILED\n");
+  return bad == 0 && missed_total == 0 ? 0 : 1;
+}
