@@ -16,9 +16,18 @@ endif()
 
 # The campaign's pass criteria, in two shards so CTest -j2 runs them in parallel
 # (~25 s of CPU each; several minutes of wall time on a loaded 2-core machine).
+# Under ASan+UBSan (LWR_SANITIZE) every 4th run of each shard only (the plant dominates the
+# run time and is not what the sanitizers are for here).
 if(TARGET lwr_fault_campaign_lib)
+  if(LWR_SANITIZE)
+    set(_lwr_campaign_sub --subsample=4)
+  else()
+    set(_lwr_campaign_sub --subsample=1)
+  endif()
   lwr_add_gtest(NAME test_fault_campaign SOURCES test_fault_campaign.cpp
-    LIBS lwr_fault_campaign_lib LABELS reliability ARGS --shard=0/2 TIMEOUT 900)
-  add_test(NAME test_fault_campaign_shard1 COMMAND test_fault_campaign --shard=1/2)
+    LIBS lwr_fault_campaign_lib LABELS reliability ARGS --shard=0/2 ${_lwr_campaign_sub}
+    TIMEOUT 900)
+  add_test(NAME test_fault_campaign_shard1 COMMAND test_fault_campaign --shard=1/2
+    ${_lwr_campaign_sub})
   set_tests_properties(test_fault_campaign_shard1 PROPERTIES LABELS reliability TIMEOUT 900)
 endif()

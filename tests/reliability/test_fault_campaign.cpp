@@ -17,6 +17,7 @@
 // that starts passing (so the list is kept honest: remove it then).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -32,6 +33,7 @@ namespace c = lwr::campaign;
 namespace {
 
 int g_shard = 0, g_nshards = 1;
+int g_subsample = 1;  // run every K-th run of the shard (sanitizer builds: slower)
 
 const char* const kKnownGaps[] = {"dist_noise_", "dist_vel_noise_", "payload_"};
 
@@ -47,6 +49,7 @@ const std::vector<c::RunRow>& rows() {
     std::vector<c::RunRow> out;
     for (std::size_t k = 0; k < all.size(); ++k) {
       if (static_cast<int>(k % g_nshards) != g_shard) continue;
+      if (static_cast<int>(k / g_nshards) % g_subsample != 0) continue;
       out.push_back(c::runOne(all[k]));
     }
     // The baselines are in shard 0 only when N = 1; task completion is filled by the merge.
@@ -129,6 +132,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "--shard=I/N\n");
       return 2;
     }
+    if (std::strncmp(argv[i], "--subsample=", 12) == 0)
+      g_subsample = std::max(1, std::atoi(argv[i] + 12));
   }
   return RUN_ALL_TESTS();
 }
