@@ -4,7 +4,6 @@
 // required keys are "file:line: message" errors).
 #pragma once
 
-#include <array>
 #include <string>
 #include <vector>
 
