@@ -117,4 +117,12 @@ BENCHMARK_CAPTURE(closedLoop, no_constraint, EnergyVariant::kNone)
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
+// Short run for instruction counting (repeatable on a noisy machine):
+//   valgrind --tool=callgrind --toggle-collect='lwr::control::Controller::step*' \
+//     bench_controller --benchmark_filter=short
+BENCHMARK_CAPTURE(closedLoop, short_signed_directional, EnergyVariant::kSignedDirectional)
+    ->Arg(5000)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
 BENCHMARK_MAIN();

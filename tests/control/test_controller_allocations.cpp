@@ -100,7 +100,9 @@ TEST(ControllerAllocations, StepNeverAllocates) {
       if (rep.constraint_applies) ++applies;
       plant.step(cmd.tau_Nm, 1e-3);
     }
-    if (v != EnergyVariant::kNone) EXPECT_GT(applies, 1000) << toString(v);
+    if (v != EnergyVariant::kNone) {
+      EXPECT_GT(applies, 1000) << toString(v);
+    }
     EXPECT_EQ(g_allocs.load(), 0) << toString(v);
   }
 }

@@ -148,6 +148,17 @@ TEST_F(ControllerFaults, TimestampsBackwards) {
   EXPECT_FALSE(rep.faults & kTimestampNotAdvancing);
 }
 
+TEST_F(ControllerFaults, HugeControllerTimeStaysSafe) {
+  // A clock jump far ahead (the trajectory time jumps with it): all finite, in limits.
+  tick([&](hal::JointStateMsg&, hal::ObstacleMsg&, double& now) { now = 1e300; });
+  EXPECT_FALSE(rep.faults & kTimestampNotAdvancing);
+  // The real clock is now "behind": flagged every tick, still finite and within limits.
+  for (int k = 0; k < 5; ++k) {
+    tick();
+    EXPECT_TRUE(rep.faults & kTimestampNotAdvancing);
+  }
+}
+
 TEST_F(ControllerFaults, BadObstacleContentInEveryField) {
   const std::function<void(hal::ObstacleMsg&)> corruptions[] = {
       [](hal::ObstacleMsg& o) { o.position_m(0) = kNaN; },

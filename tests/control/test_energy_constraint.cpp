@@ -76,8 +76,8 @@ TEST(EnergyConstraint, SignedRowEqualsBruteForceEnergyOfThePrediction) {
     const EnergySetup s = randomSetup(rng);
     const double v_obs = 0.3 * (trial % 3 - 1);  // n^T pdot_O
     const double E = trial % 5 == 0 ? 0.0 : 0.05 * (trial % 7);
-    Row7<double> a;
-    double ub;
+    Row7<double> a = Row7<double>::Zero();
+    double ub = 0.0;
     ASSERT_EQ(signedEnergyRow(s.JC, s.Minv, s.qd, s.b, v_obs, s.m_eq, E, dt, a, ub), Status::kOk);
     for (int k = 0; k < 30; ++k) {
       const Vec7<double> tau = test::randomMatrix<7, 1>(rng, 60.0);
@@ -85,7 +85,9 @@ TEST(EnergyConstraint, SignedRowEqualsBruteForceEnergyOfThePrediction) {
       const double v_next = s.n.dot(s.Jv * qd_next) - v_obs;               // eq. 14
       const double S_next = signedEnergy(s.m_eq, v_next);                  // eq. 8
       const bool row_ok = a.dot(tau) <= ub;
-      if (std::fabs(S_next - E) > 1e-9) EXPECT_EQ(row_ok, S_next <= E);
+      if (std::fabs(S_next - E) > 1e-9) {
+        EXPECT_EQ(row_ok, S_next <= E);
+      }
       (row_ok ? allowed : refused)++;
       if (row_ok && v_next < -1.0) ++away;
     }
@@ -99,8 +101,8 @@ TEST(EnergyConstraint, MovingAwayIsNeverLimitedAndApproachIsCappedExactly) {
   std::mt19937 rng(29);
   const double dt = 1e-3, E = 0.02;
   const EnergySetup s = randomSetup(rng);
-  Row7<double> a;
-  double ub;
+  Row7<double> a = Row7<double>::Zero();
+  double ub = 0.0;
   ASSERT_EQ(signedEnergyRow(s.JC, s.Minv, s.qd, s.b, 0.0, s.m_eq, E, dt, a, ub), Status::kOk);
   // Torque direction that changes v+ fastest: tau = tau0 + alpha * a^T.
   const Vec7<double> dir = a.transpose().normalized();

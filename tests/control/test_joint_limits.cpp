@@ -61,7 +61,9 @@ TEST(JointLimits, OneStepRowsEqualTheBruteForcePrediction) {
                               std::fabs(pr.qd_next(i)) <= p.qd_max_rad_s(i);
         // Exact equivalence except within rounding of a boundary.
         const double margin = std::fmin(std::fabs(r(i) - lbA(i)), std::fabs(r(i) - ubA(i)));
-        if (margin > 1e-6 * (1 + std::fabs(ubA(i)))) EXPECT_EQ(rows_ok, brute_ok);
+        if (margin > 1e-6 * (1 + std::fabs(ubA(i)))) {
+          EXPECT_EQ(rows_ok, brute_ok);
+        }
         (brute_ok ? inside : outside)++;
       }
     }
@@ -97,7 +99,9 @@ TEST(JointLimits, BrakingRowsEqualTheBrakingConditionOnThePrediction) {
                               (u >= 0.0 || u * u <= 2.0 * a * dmin);
         const bool rows_ok = r(i) >= lbA(i) && r(i) <= ubA(i);
         const double margin = std::fmin(std::fabs(r(i) - lbA(i)), std::fabs(r(i) - ubA(i)));
-        if (margin > 1e-6 * (1 + std::fabs(ubA(i)))) EXPECT_EQ(rows_ok, brute_ok);
+        if (margin > 1e-6 * (1 + std::fabs(ubA(i)))) {
+          EXPECT_EQ(rows_ok, brute_ok);
+        }
         (brute_ok ? inside : outside)++;
       }
     }
