@@ -111,6 +111,9 @@ struct Workspace {
   Vec warm_x = Vec::Zero();
   double warm_mu[NC] = {};
   bool warm_cut[NC] = {};
+  double warm_nu[NC] = {};
+  double nu[NC] = {};  // multipliers of the squared cones (Lagrangian search, see header)
+  Vec best_x = Vec::Zero();
 
   // Forget the warm-start state (e.g. after a mode change of the controller).
   void reset() { warm_valid = false; }
@@ -511,7 +514,11 @@ struct Engine {
       Eigen::Matrix<double, CD, N> PF = cn.F;
       const Eigen::Matrix<double, 1, N> uF = uu.transpose() * cn.F;
       PF.noalias() -= uu * uF;
-      const double s = ws.mu[i] / nw;
+      // Curvature radius: the cone surface at the optimum has ||w|| = c^T x + d, which is
+      // smaller than ||w(x_k)|| while x_k is outside the cone; using it keeps the model
+      // from underestimating the curvature far from the optimum (same limit at x*).
+      const double rad = cn.c.dot(ws.xk) + cn.d;
+      const double s = ws.mu[i] / ((rad > 1e-9 * nw && rad < nw) ? rad : nw);
       const Mat Hc = s * (PF.transpose() * PF);
       if (!Hc.allFinite()) continue;
       ws.Hk += Hc;
@@ -623,7 +630,8 @@ struct Engine {
         y = scale;
       } else {
         id = ws.active[k];
-        y = certificate ? -ws.r(k) * scale : ws.u[k];
+        // Certificate: y = -r >= 0 up to rounding (t1 = inf means no r_k > r_eps).
+        y = certificate ? std::fmax(0.0, -ws.r(k)) * scale : ws.u[k];
       }
       const int kind = id >> 1;
       const double sgn = (id & 1) ? -1.0 : 1.0;
@@ -742,6 +750,367 @@ struct Engine {
     return sol.status;
   }
 
+  // ---- c = 0 cones: Lagrangian search on nu ----------------------------------------
+  // H_nu = H + sum 2 nu_i F_i^T F_i, f_nu = f + sum 2 nu_i F_i^T g_i.
+  static void buildNuHessian(const P& p, W& ws) {
+    ws.Hk = 0.5 * (p.H + p.H.transpose());
+    ws.fk = p.f;
+    for (int i = 0; i < NC; ++i) {
+      if (!p.cones[i].enabled || ws.apex[i] || !(ws.nu[i] > 0.0)) continue;
+      const auto& cn = p.cones[i];
+      ws.Hk.noalias() += (2.0 * ws.nu[i]) * (cn.F.transpose() * cn.F);
+      ws.fk.noalias() += (2.0 * ws.nu[i]) * (cn.F.transpose() * cn.g);
+    }
+  }
+
+  // Solves the QP at the current nu (warm from ids); leaves x(nu) in ws.x.
+  static GiResult evaluateNu(const P& p, W& ws, const Settings& st, const int* ids, int count,
+                             int& iter, int max_iter, int& bad_id, bool& chol_ok) {
+    buildNuHessian(p, ws);
+    chol_ok = cholesky(ws.Hk, ws.L);
+    if (!chol_ok) return GiResult::kIterationLimit;
+    initFactor(ws, ws.fk);
+    buildWorkingSet(p, ws, ids, count, st.dependency_tol);
+    return runGi(p, ws, st, iter, max_iter, bad_id);
+  }
+
+  // Small dense solve (NC x NC, partial pivoting) on the rows/columns with use[i];
+  // the others are replaced by identity rows. False if singular.
+  static bool smallSolve(double (&a)[NC][NC], double (&b)[NC], const bool (&use)[NC]) {
+    for (int i = 0; i < NC; ++i) {
+      if (use[i]) continue;
+      for (int j = 0; j < NC; ++j) {
+        a[i][j] = 0.0;
+        a[j][i] = 0.0;
+      }
+      a[i][i] = 1.0;
+      b[i] = 0.0;
+    }
+    for (int c = 0; c < NC; ++c) {
+      int piv = c;
+      for (int r = c + 1; r < NC; ++r) {
+        if (std::fabs(a[r][c]) > std::fabs(a[piv][c])) piv = r;
+      }
+      if (!(std::fabs(a[piv][c]) > 1e-300)) return false;
+      for (int j = 0; j < NC; ++j) {
+        const double t = a[c][j];
+        a[c][j] = a[piv][j];
+        a[piv][j] = t;
+      }
+      const double t = b[c];
+      b[c] = b[piv];
+      b[piv] = t;
+      for (int r = c + 1; r < NC; ++r) {
+        const double m = a[r][c] / a[c][c];
+        for (int j = c; j < NC; ++j) a[r][j] -= m * a[c][j];
+        b[r] -= m * b[c];
+      }
+    }
+    for (int c = NC - 1; c >= 0; --c) {
+      double s = b[c];
+      for (int j = c + 1; j < NC; ++j) s -= a[c][j] * b[j];
+      b[c] = s / a[c][c];
+    }
+    return true;
+  }
+
+  static void setNuMultipliers(const P& p, const W& ws, S& sol) {
+    for (int i = 0; i < NC; ++i) {
+      if (!p.cones[i].enabled || ws.apex[i]) continue;
+      const Eigen::Matrix<double, CD, 1> w = p.cones[i].F * sol.x + p.cones[i].g;
+      sol.z_cones[i] = (2.0 * ws.nu[i]) * w;
+      sol.y_cones[i] = sol.z_cones[i].norm();
+    }
+  }
+
+  // phi stays above d for huge nu: the cones and the polyhedron (almost surely) do not
+  // intersect. The supporting half-spaces at the last x(nu) are valid for the cones; if
+  // the polyhedron with them is infeasible the dual method returns a Farkas certificate.
+  // Otherwise kIterationLimit with the best feasible point seen (if any).
+  static SolveStatus capTest(const P& p, W& ws, S& sol, const Settings& st, const int* ids,
+                             int count, int& iter, int max_iter, int outer, const double* phi,
+                             bool have_best) {
+    const Vec x_last = ws.x;
+    ws.xk = ws.x;
+    for (int i = 0; i < NC; ++i) {
+      ws.nu[i] = 0.0;
+      if (p.cones[i].enabled && !ws.apex[i] && phi[i] > p.cones[i].d) {
+        ws.cut_on[i] = true;
+        setCut(p, ws, i);
+      }
+    }
+    int bad_id = -1;
+    bool chol_ok = true;
+    const GiResult g2 = evaluateNu(p, ws, st, ids, count, iter, max_iter, bad_id, chol_ok);
+    if (!chol_ok) return invalid(p, ws, sol);
+    if (g2 == GiResult::kInfeasible) return infeasible(p, ws, sol, bad_id, iter, outer);
+    ws.x = have_best ? ws.best_x : x_last;
+    return finish(p, ws, sol, SolveStatus::kIterationLimit, iter, outer, st);
+  }
+
+  // Solves the polyhedron with the supporting half-spaces of the violated cones at ws.x;
+  // true (working set left holding the certificate, bad id in ws.warm_count) if that is
+  // infeasible. Otherwise restores nu / x and returns false.
+  static bool certificateProbe(const P& p, W& ws, const Settings& st, const int* ids, int count,
+                               int& iter, int max_iter, const double* phi) {
+    double nu_save[NC];
+    const Vec x_save = ws.x;
+    ws.xk = ws.x;
+    for (int i = 0; i < NC; ++i) {
+      nu_save[i] = ws.nu[i];
+      ws.nu[i] = 0.0;
+      if (p.cones[i].enabled && !ws.apex[i] && phi[i] > p.cones[i].d) {
+        ws.cut_on[i] = true;
+        setCut(p, ws, i);
+      }
+    }
+    int bad_id = -1;
+    bool chol_ok = true;
+    const GiResult g = evaluateNu(p, ws, st, ids, count, iter, max_iter, bad_id, chol_ok);
+    if (chol_ok && g == GiResult::kInfeasible) {
+      ws.warm_count = bad_id;  // scratch: the caller passes it on (warm state is reset)
+      return true;
+    }
+    for (int i = 0; i < NC; ++i) {
+      ws.nu[i] = nu_save[i];
+      ws.cut_on[i] = false;
+    }
+    ws.x = x_save;
+    return false;
+  }
+
+  // Every enabled cone has c = 0: ||F x + g||^2 <= d^2 is a convex quadratic constraint
+  // and x(nu) = argmin q(x) + sum nu_i (||F_i x + g_i||^2 - d_i^2) over the polyhedron is
+  // a QP with Hessian H + 2 nu F^T F. The optimum is x(nu*) with nu* >= 0 complementary
+  // to phi_i(nu) = ||F_i x(nu) + g_i|| <= d_i; phi is non-increasing in nu (convex
+  // duality). Newton on psi_i = 1/phi_i - 1/d_i (nearly linear, as in the More-Sorensen
+  // trust-region iteration): for a fixed working set dx/dnu_j = -J2 J2^T 2 F_j^T w_j, so
+  // dpsi_i/dnu_j = 2 (J2^T F_i^T w_i).(J2^T F_j^T w_j) / phi_i^3; safeguarded by the
+  // bracket [largest nu with phi > d, smallest nu with phi < d] (bisection / growth).
+  static SolveStatus solveNu(const P& p, W& ws, S& sol, const Settings& st, int max_iter,
+                             int* ids, int count, bool warm) {
+    double lo[NC], hi[NC], phi[NC], ftf[NC];
+    bool in_play[NC];
+    double hscale = 0.0;
+    for (int j = 0; j < N; ++j) hscale = std::fmax(hscale, std::fabs(p.H(j, j)));
+    for (int i = 0; i < NC; ++i) {
+      ws.nu[i] = 0.0;
+      lo[i] = -1.0;
+      hi[i] = kInf;
+      phi[i] = 0.0;
+      in_play[i] = false;
+      ftf[i] = 0.0;
+      if (!p.cones[i].enabled || ws.apex[i]) continue;
+      ftf[i] = (p.cones[i].F.transpose() * p.cones[i].F).cwiseAbs().maxCoeff();
+      if (warm && ws.warm_nu[i] > 0.0 && finite(ws.warm_nu[i])) ws.nu[i] = ws.warm_nu[i];
+    }
+    int iter = 0;
+    bool have_best = false;
+    double best_obj = kInf;
+    bool multi = false, have_acc = false;
+    double D_acc = 0.0, alpha = 1.0;
+    double g_acc[NC] = {}, nu_acc[NC] = {}, dir[NC] = {};
+    int acc_ids[N] = {};
+    int acc_count = 0;
+    for (int outer = 1; outer <= W::kMaxOuterIterations; ++outer) {
+      int bad_id = -1;
+      bool chol_ok = true;
+      const GiResult gr = evaluateNu(p, ws, st, ids, count, iter, max_iter, bad_id, chol_ok);
+      if (!chol_ok) {
+        bool any_nu = false;
+        for (int i = 0; i < NC; ++i) any_nu = any_nu || ws.nu[i] > 0.0;
+        if (!any_nu) return invalid(p, ws, sol);  // H itself is not positive definite
+        // H + 2 nu F^T F lost numerical definiteness: nu is huge, the cones are
+        // (almost surely) out of reach. Certificate test at the last point.
+        return capTest(p, ws, sol, st, ids, count, iter, max_iter, outer, phi, have_best);
+      }
+      if (gr == GiResult::kInfeasible) return infeasible(p, ws, sol, bad_id, iter, outer);
+      if (gr == GiResult::kIterationLimit) {
+        if (have_best) ws.x = ws.best_x;
+        return finish(p, ws, sol, SolveStatus::kIterationLimit, iter, outer, st);
+      }
+      count = ws.iq;
+      for (int k = 0; k < count; ++k) ids[k] = ws.active[k];
+
+      bool converged = true;
+      bool feasible = true;
+      const double comp_tol = 1e-11 * std::fmax(1.0, std::fabs(objective(p, ws.x)));
+      double psi[NC];
+      Vec a[NC];
+      for (int i = 0; i < NC; ++i) {
+        psi[i] = 0.0;
+        in_play[i] = false;
+        if (!p.cones[i].enabled || ws.apex[i]) continue;
+        const auto& cn = p.cones[i];
+        const Eigen::Matrix<double, CD, 1> w = cn.F * ws.x + cn.g;
+        phi[i] = w.norm();
+        a[i].noalias() = cn.F.transpose() * w;
+        const double gnorm = phi[i] > 0.0 ? a[i].norm() / phi[i] : 0.0;  // ||F^T u||
+        const double scale = gnorm > 1e-12 ? gnorm : 1.0;
+        const double viol = (phi[i] - cn.d) / scale;
+        const double eps = std::fmax(1e-13 * cn.d, 1e-3 * st.feasibility_tol * scale);
+        if (viol > st.feasibility_tol) feasible = false;
+        if (phi[i] > cn.d) lo[i] = std::fmax(lo[i], ws.nu[i]);
+        if (phi[i] < cn.d) hi[i] = std::fmin(hi[i], ws.nu[i]);
+        if (phi[i] - cn.d > eps || (ws.nu[i] > 0.0 && cn.d - phi[i] > eps)) converged = false;
+        // complementarity of the cone pair: y (d - ||w||) with y = 2 nu ||w||
+        if (ws.nu[i] > 0.0 && 2.0 * ws.nu[i] * phi[i] * std::fabs(cn.d - phi[i]) > comp_tol)
+          converged = false;
+        in_play[i] = ws.nu[i] > 0.0 || phi[i] - cn.d > eps;
+        psi[i] = (phi[i] > 0.0 ? 1.0 / phi[i] : kInf) - 1.0 / cn.d;
+      }
+      if (feasible) {
+        const double obj = objective(p, ws.x);
+        if (obj < best_obj) {
+          best_obj = obj;
+          ws.best_x = ws.x;
+          have_best = true;
+        }
+      }
+      if (converged) {
+        const SolveStatus s = finish(p, ws, sol, SolveStatus::kOptimal, iter, outer, st);
+        setNuMultipliers(p, ws, sol);
+        for (int i = 0; i < NC; ++i) ws.warm_nu[i] = ws.nu[i];
+        return s;
+      }
+      // Newton step on psi over the cones in play.
+      double jac[NC][NC];
+      double rhs[NC];
+      Vec v[NC];
+      for (int i = 0; i < NC; ++i) {
+        v[i].setZero();
+        rhs[i] = 0.0;
+        for (int j = 0; j < NC; ++j) jac[i][j] = 0.0;
+        if (!in_play[i]) continue;
+        for (int k = ws.iq; k < N; ++k) v[i](k) = ws.J.col(k).dot(a[i]);
+      }
+      for (int i = 0; i < NC; ++i) {
+        if (!in_play[i]) continue;
+        rhs[i] = -psi[i];
+        const double p3 = phi[i] * phi[i] * phi[i];
+        for (int j = 0; j < NC; ++j) {
+          if (in_play[j]) jac[i][j] = 2.0 * v[i].dot(v[j]) / p3;
+        }
+      }
+      // The bracket is a valid safeguard only for one cone in play (phi_i depends on all nu).
+      int n_play = 0;
+      for (int i = 0; i < NC; ++i) n_play += in_play[i] ? 1 : 0;
+      if (n_play >= 2) multi = true;
+      if (multi) {
+        // Several cones: projected Newton ascent on the concave dual function
+        // D(nu) = q(x(nu)) + sum nu_i (phi_i^2 - d_i^2), gradient phi_i^2 - d_i^2,
+        // Hessian -4 V^T V (V = J2^T F^T w, fixed working set), Armijo backtracking.
+        double Dv = objective(p, ws.x);
+        for (int i = 0; i < NC; ++i) {
+          if (p.cones[i].enabled && !ws.apex[i])
+            Dv += ws.nu[i] * (phi[i] * phi[i] - p.cones[i].d * p.cones[i].d);
+        }
+        if (have_acc) {
+          double gd = 0.0;
+          for (int i = 0; i < NC; ++i) gd += g_acc[i] * (ws.nu[i] - nu_acc[i]);
+          if (Dv < D_acc + 1e-4 * gd - 1e-15 * std::fabs(D_acc) && alpha > 1e-8) {
+            alpha *= 0.5;
+            for (int i = 0; i < NC; ++i) ws.nu[i] = std::fmax(0.0, nu_acc[i] + alpha * dir[i]);
+            count = acc_count;
+            for (int k = 0; k < count; ++k) ids[k] = acc_ids[k];
+            continue;
+          }
+        }
+        have_acc = true;
+        D_acc = Dv;
+        acc_count = count;
+        for (int k = 0; k < count; ++k) acc_ids[k] = ids[k];
+        bool free_set[NC];
+        for (int i = 0; i < NC; ++i) {
+          nu_acc[i] = ws.nu[i];
+          g_acc[i] = 0.0;
+          free_set[i] = false;
+          dir[i] = 0.0;
+          if (!p.cones[i].enabled || ws.apex[i]) continue;
+          g_acc[i] = phi[i] * phi[i] - p.cones[i].d * p.cones[i].d;
+          free_set[i] = ws.nu[i] > 0.0 || g_acc[i] > 0.0;
+          if (free_set[i] && !in_play[i]) {
+            for (int k = ws.iq; k < N; ++k) v[i](k) = ws.J.col(k).dot(a[i]);
+          }
+        }
+        double hm[NC][NC];
+        for (int i = 0; i < NC; ++i) {
+          dir[i] = free_set[i] ? g_acc[i] : 0.0;
+          for (int j = 0; j < NC; ++j)
+            hm[i][j] = (free_set[i] && free_set[j]) ? 4.0 * v[i].dot(v[j]) : 0.0;
+        }
+        if (!smallSolve(hm, dir, free_set)) {
+          // Singular (a cone pinned by the working set): scaled gradient step.
+          for (int i = 0; i < NC; ++i) {
+            const double sc = hscale / (2.0 * (ftf[i] > 0.0 ? ftf[i] : 1.0));
+            dir[i] = free_set[i] ? g_acc[i] * sc / std::fmax(p.cones[i].d * p.cones[i].d, 1e-300) : 0.0;
+          }
+        }
+        alpha = 1.0;
+        bool cap = false;
+        // Growth limit (nu at most x10 per round, from the scale seed): a nearly singular
+        // V^T V would otherwise throw nu far away and cost many backtracking rounds.
+        double shrink = 1.0;
+        for (int i = 0; i < NC; ++i) {
+          const double seed = hscale / (2.0 * (ftf[i] > 0.0 ? ftf[i] : 1.0));
+          const double nu_lim = 10.0 * std::fmax(nu_acc[i], seed);
+          if (!finite(dir[i])) dir[i] = nu_lim - nu_acc[i];
+          if (nu_acc[i] + dir[i] > nu_lim)
+            shrink = std::fmin(shrink, (nu_lim - nu_acc[i]) / dir[i]);
+          const double nu_max = 1e12 * seed;
+          cap = cap || nu_acc[i] > nu_max;
+        }
+        for (int i = 0; i < NC; ++i) {
+          dir[i] *= shrink;
+          ws.nu[i] = std::fmax(0.0, nu_acc[i] + dir[i]);
+        }
+        if (cap) return capTest(p, ws, sol, st, ids, count, iter, max_iter, outer, phi, have_best);
+        // Large multipliers: try the half-space certificate every third round (jointly
+        // infeasible cones), continue the search if it does not prove infeasibility.
+        bool large = false;
+        for (int i = 0; i < NC; ++i)
+          large = large || nu_acc[i] > 1e4 * hscale / (2.0 * (ftf[i] > 0.0 ? ftf[i] : 1.0));
+        if (large && outer % 3 == 0 && certificateProbe(p, ws, st, ids, count, iter, max_iter, phi))
+          return infeasible(p, ws, sol, ws.warm_count, iter, outer);
+        continue;
+      }
+      const bool newton_ok = smallSolve(jac, rhs, in_play);
+      const bool bracketed = n_play == 1;
+      bool capped = false;
+      for (int i = 0; i < NC; ++i) {
+        if (!p.cones[i].enabled || ws.apex[i]) continue;
+        if (!in_play[i]) {
+          ws.nu[i] = 0.0;
+          continue;
+        }
+        double prop = newton_ok ? ws.nu[i] + rhs[i] : -kInf;
+        if (!bracketed) {
+          lo[i] = -1.0;
+          hi[i] = kInf;
+          if (finite(prop) && prop < 0.0) prop = 0.0;
+        }
+        if (prop < 0.0 && lo[i] < 0.0) prop = 0.0;
+        const bool inside = finite(prop) && prop > (lo[i] >= 0.0 ? lo[i] : -1.0) && prop < hi[i];
+        if (!inside) {
+          if (hi[i] < kInf) {
+            prop = lo[i] >= 0.0 ? 0.5 * (lo[i] + hi[i]) : 0.0;
+          } else {
+            const double seed = hscale / (2.0 * (ftf[i] > 0.0 ? ftf[i] : 1.0));
+            prop = std::fmax(4.0 * ws.nu[i], seed);
+          }
+        }
+        const double nu_max = 1e12 * hscale / (2.0 * (ftf[i] > 0.0 ? ftf[i] : 1.0));
+        if (prop > nu_max) capped = true;
+        ws.nu[i] = prop;
+      }
+      if (capped) return capTest(p, ws, sol, st, ids, count, iter, max_iter, outer, phi, have_best);
+    }
+    // Rounds exhausted: try the half-space certificate at the last point (infeasible
+    // problems end here when nu grows slowly), else kIterationLimit with the best point.
+    return capTest(p, ws, sol, st, ids, count, iter, max_iter, W::kMaxOuterIterations, phi,
+                   have_best);
+  }
+
   static SolveStatus solve(const P& p, W& ws, S& sol, const Settings& st) {
     if (!validate(p)) return invalid(p, ws, sol);
     int max_iter = W::kMaxIterations;
@@ -798,6 +1167,15 @@ struct Engine {
     if (warm) {
       count = ws.warm_count;
       for (int k = 0; k < count; ++k) ids[k] = ws.warm_active[k];
+    }
+    bool all_c_zero = true;
+    for (int i = 0; i < NC; ++i) {
+      const auto& cn = p.cones[i];
+      if (cn.enabled && !ws.apex[i] && cn.c.cwiseAbs().maxCoeff() != 0.0) all_c_zero = false;
+    }
+    if (all_c_zero) return solveNu(p, ws, sol, st, max_iter, ids, count, warm);
+    for (int i = 0; i < NC; ++i) ws.warm_nu[i] = 0.0;
+    if (warm) {
       ws.xk = ws.warm_x;
       for (int i = 0; i < NC; ++i) {
         if (p.cones[i].enabled && !ws.apex[i] && ws.warm_cut[i]) {
@@ -853,9 +1231,6 @@ struct Engine {
           (stationarity(p, ws) <= st.stationarity_tol || step <= 1e-14 * xs)) {
         return finish(p, ws, sol, SolveStatus::kOptimal, iter, outer, st);
       }
-#ifdef QP_DEBUG
-      printf("  outer %d viol %.3e stat %.3e step %.3e curved %d mu %.4g iq %d\n", outer, cone_viol, stationarity(p, ws), step, (int)curved, ws.iq>0?ws.u[ws.iq-1]:0.0, ws.iq);
-#endif
       // Next round: linearise at the new point with the new multipliers.
       for (int i = 0; i < NC; ++i) ws.mu[i] = 0.0;
       for (int k = 0; k < ws.iq; ++k) {

@@ -1,0 +1,106 @@
+// qp_solve: replays QPs dumped with lwr::qp::formatProblem (docs/qp_file_format.md).
+//   qp_solve FILE [--cold] [--repeat K]
+// Solves every problem of FILE in order with one Workspace (warm start from the previous
+// problem unless --cold) and prints status, iterations, objective, solution, multipliers.
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "lwr/qp/solver.hpp"
+#include "qp_text_reader.hpp"
+
+namespace {
+
+using lwr::qp::text::RawProblem;
+
+constexpr int kM = 64;
+constexpr int kNC = 4;
+constexpr int kCD = 8;
+
+template <int N>
+struct Runner {
+  lwr::qp::Problem<N, kM, kNC, kCD> p;
+  lwr::qp::Workspace<N, kM, kNC, kCD> ws;
+  lwr::qp::Solution<N, kM, kNC, kCD> sol;
+
+  bool run(const RawProblem& r, const lwr::qp::Settings& st, int repeat) {
+    if (!lwr::qp::text::toProblem(r, p)) return false;
+    lwr::qp::SolveStatus s = lwr::qp::SolveStatus::kInvalidInput;
+    for (int k = 0; k < repeat; ++k) s = lwr::qp::solve(p, ws, sol, st);
+    std::printf("problem %s n %d m %d nc %d cd %d\n", r.name.c_str(), r.n, r.m, r.nc, r.cd);
+    std::printf("status %s\niterations %d\nouter_iterations %d\nactive %d\n",
+                lwr::qp::toString(s), sol.iterations, sol.outer_iterations, sol.num_active);
+    std::printf("objective %.17g\nmax_violation %.3e\nprimal_feasible %d\n", sol.objective,
+                sol.max_violation, sol.primal_feasible ? 1 : 0);
+    if (s == lwr::qp::SolveStatus::kInfeasible)
+      std::printf("infeasible_constraint %d (multipliers below are a Farkas certificate)\n",
+                  sol.infeasible_constraint);
+    std::printf("x");
+    for (int i = 0; i < N; ++i) std::printf(" %.17g", sol.x(i));
+    std::printf("\ny_bounds");
+    for (int i = 0; i < N; ++i) std::printf(" %.17g", sol.y_bounds(i));
+    std::printf("\ny_rows");
+    for (int i = 0; i < r.m; ++i) std::printf(" %.17g", sol.y_rows(i));
+    std::printf("\ny_cones");
+    for (int i = 0; i < r.nc; ++i) std::printf(" %.17g", sol.y_cones[i]);
+    std::printf("\n\n");
+    return true;
+  }
+};
+
+template <int N>
+bool dispatch(const RawProblem& r, const lwr::qp::Settings& st, int repeat) {
+  if constexpr (N > 8) {
+    return false;
+  } else {
+    if (r.n == N) {
+      static Runner<N> runner;  // one workspace per size: warm start across the file
+      return runner.run(r, st, repeat);
+    }
+    return dispatch<N + 1>(r, st, repeat);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s FILE [--cold] [--repeat K]\n", argv[0]);
+    return 2;
+  }
+  lwr::qp::Settings st;
+  int repeat = 1;
+  for (int i = 2; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--cold") == 0) {
+      st.warm_start = false;
+    } else if (std::strcmp(argv[i], "--repeat") == 0 && i + 1 < argc) {
+      repeat = std::atoi(argv[++i]);
+      if (repeat < 1) repeat = 1;
+    } else {
+      std::fprintf(stderr, "unknown argument %s\n", argv[i]);
+      return 2;
+    }
+  }
+  std::ifstream in(argv[1]);
+  if (!in) {
+    std::fprintf(stderr, "cannot open %s\n", argv[1]);
+    return 2;
+  }
+  std::vector<RawProblem> problems;
+  std::string err;
+  if (!lwr::qp::text::readProblems(in, problems, err)) {
+    std::fprintf(stderr, "%s: %s\n", argv[1], err.c_str());
+    return 2;
+  }
+  int bad = 0;
+  for (const RawProblem& r : problems) {
+    if (!dispatch<1>(r, st, repeat)) {
+      std::fprintf(stderr, "problem %s: sizes n=%d m=%d nc=%d cd=%d not supported (n<=8, m<=%d, "
+                   "nc<=%d, cd<=%d)\n", r.name.c_str(), r.n, r.m, r.nc, r.cd, kM, kNC, kCD);
+      ++bad;
+    }
+  }
+  return bad == 0 ? 0 : 1;
+}
