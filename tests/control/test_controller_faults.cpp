@@ -211,6 +211,37 @@ TEST_F(ControllerFaults, ObstacleDropoutOneTickUsesTheWorstCase) {
   EXPECT_FALSE(rep.faults & kObstacleStale);
 }
 
+TEST_F(ControllerFaults, LatencyShrinksTheDistanceAndRecedingIsNotCredited) {
+  // A fresh measurement taken 50 ms ago: d shrinks by 1.6 m/s * 50 ms.
+  // (Stamps older than the last accepted one are stale; after 50 ticks they are new again.)
+  for (int k = 0; k < 60; ++k) {
+    tick([&](hal::JointStateMsg&, hal::ObstacleMsg& o, double& now) { o.stamp_s = now - 0.05; });
+  }
+  EXPECT_FALSE(rep.faults & kObstacleStale);
+  EXPECT_NEAR(rep.d_m, rep.d_measured_m - cfg.max_obstacle_speed_m_s * 0.05, 1e-9);
+  tick();
+  // An obstacle reported as moving away does not raise the allowed approach speed:
+  // v (eq. 3) equals J_C qd alone; one moving closer adds its speed.
+  tick([&](hal::JointStateMsg&, hal::ObstacleMsg& o, double&) {
+    o.has_velocity = true;
+    o.velocity_m_s = Vec3<double>(0.0, 1.0, 0.0);  // +y: away from the arm
+  });
+  const double v_away = rep.v_m_s;
+  tick([&](hal::JointStateMsg&, hal::ObstacleMsg& o, double&) { o.has_velocity = false; });
+  EXPECT_NEAR(v_away, rep.v_m_s, 0.01);  // one tick apart: same J_C qd within 1 cm/s
+  tick([&](hal::JointStateMsg&, hal::ObstacleMsg& o, double&) {
+    o.has_velocity = true;
+    o.velocity_m_s = Vec3<double>(0.0, -1.0, 0.0);  // towards the arm
+  });
+  EXPECT_GT(rep.v_m_s, v_away + 0.5);
+  // Implausible speed: invalid.
+  tick([&](hal::JointStateMsg&, hal::ObstacleMsg& o, double&) {
+    o.has_velocity = true;
+    o.velocity_m_s = Vec3<double>(0.0, -6.0, 0.0);
+  });
+  EXPECT_TRUE(rep.faults & kObstacleInvalid);
+}
+
 TEST_F(ControllerFaults, ObstacleDropoutThousandTicksBrakes) {
   int braking = 0;
   double energy_at_timeout = -1.0, last_energy = 0.0;

@@ -42,6 +42,10 @@ bool validConfig(const ControllerConfig& c) {
   if (!(finite(c.joint_state_timeout_s) && c.joint_state_timeout_s >= 0.0)) return false;
   if (!(finite(c.max_obstacle_speed_m_s) && c.max_obstacle_speed_m_s >= 0.0)) return false;
   if (!(finite(c.obstacle_timeout_s) && c.obstacle_timeout_s >= 0.0)) return false;
+  if (!(finite(c.obstacle_distance_margin_m) && c.obstacle_distance_margin_m >= 0.0)) return false;
+  if (!(finite(c.max_plausible_obstacle_speed_m_s) && c.max_plausible_obstacle_speed_m_s > 0.0))
+    return false;
+  if (!(finite(c.payload_max_kg) && c.payload_max_kg >= 0.0)) return false;
   if (!(finite(c.max_torque_rate_Nm_s) && c.max_torque_rate_Nm_s >= 0.0)) return false;
   if (!(finite(c.accept_tolerance) && c.accept_tolerance > 0.0 && c.accept_tolerance < 1.0))
     return false;
@@ -49,12 +53,12 @@ bool validConfig(const ControllerConfig& c) {
 }
 
 // Obstacle message content check (the `valid` flag is checked by the caller).
-bool obstacleContentOk(const hal::ObstacleMsg& o) {
+bool obstacleContentOk(const hal::ObstacleMsg& o, double max_speed_m_s) {
   if (!finite(o.stamp_s) || !o.position_m.allFinite()) return false;
   if (o.has_velocity && !o.velocity_m_s.allFinite()) return false;
   constexpr double kMaxCoord = 100.0;  // m: anything farther is not a measurement
   if (!(o.position_m.cwiseAbs().maxCoeff() < kMaxCoord)) return false;
-  if (o.has_velocity && !(o.velocity_m_s.norm() < 100.0)) return false;
+  if (o.has_velocity && !(o.velocity_m_s.norm() <= max_speed_m_s)) return false;
   switch (o.shape) {
     case hal::ObstacleShape::kSphere:
       return finite(o.radius_m) && o.radius_m >= 0.0 && o.radius_m < kMaxCoord;
@@ -340,7 +344,7 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
   const bool energy_on = cfg_.energy.variant != EnergyVariant::kNone;
   bool fresh = false;
   if (obs.valid) {
-    if (!obstacleContentOk(obs)) {
+    if (!obstacleContentOk(obs, cfg_.max_plausible_obstacle_speed_m_s)) {
       faults |= kObstacleInvalid;
     } else if (!have_obstacle_ || obs.stamp_s > obstacle_stamp_s_) {
       fresh = true;
@@ -390,17 +394,22 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
       report.c_m = cp.c;
       report.p_obstacle_m = cp.p;
       const Vec3<double> p_O_dot = obstacle_velocity_;
-      double d_used = cp.d_m;
-      if (!fresh) {
-        // Stale: the obstacle may have closed the distance at the worst-case speed since
-        // the last fresh measurement (the distance, hence E_lim, shrinks every tick). Its
-        // velocity stays the last measured one: adding the worst-case speed to v as well
-        // would demand a retreat at 1.6 m/s within one tick (always infeasible).
-        d_used -= cfg_.max_obstacle_speed_m_s * age;
-      }
+      // The obstacle may have closed the distance at the worst-case speed since the
+      // measurement was taken: age = time since the last fresh measurement arrived (stale
+      // ticks) or, if larger, since its stamp (sensor latency; same clock as now_s).
+      // The velocity stays the last measured one: adding the worst-case speed to v as
+      // well would demand a retreat at 1.6 m/s within one tick (always infeasible).
+      double meas_age = age;
+      if (cfg_.use_measurement_age) meas_age = std::fmax(meas_age, now_s - obstacle_stamp_s_);
+      if (!(meas_age > 0.0)) meas_age = 0.0;
+      report.obstacle_age_s = meas_age;
+      const double d_used =
+          cp.d_m - cfg_.max_obstacle_speed_m_s * meas_age - cfg_.obstacle_distance_margin_m;
       report.d_m = d_used;
       if (cp.d_m < 0.0) faults |= kObstacleInsideRobot;
       v_obs_n = cp.n.dot(p_O_dot);
+      // Never credit an obstacle moving away (a noisy velocity must not relax the limit).
+      if (!cfg_.credit_receding_obstacle && v_obs_n > 0.0) v_obs_n = 0.0;
       Mat6x7<double> Jc6;
       const Vec3<double> c_body = X7.R.transpose() * (cp.c - X7.p);
       if (!ok(pointJacobian(model_, data_, kDof, c_body, Jc6))) {
@@ -413,6 +422,9 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
           // the row still bounds (the tiny) approach speed.
           m_eq = 1e9;
         }
+        // Unknown payload up to payload_max_kg at the tool: for a point mass m at C,
+        // M' = M + m J_C^T J_C gives 1/m_eq' = 1/(m_eq + m) exactly (Woodbury).
+        m_eq += cfg_.payload_max_kg;
         report.m_eq_kg = m_eq;
         report.v_m_s = approachVelocity(J_C, qd, v_obs_n);
         report.S_J = signedEnergy(m_eq, report.v_m_s);

@@ -41,8 +41,13 @@ struct ControllerConfig {
   double joint_state_timeout_s = 0.01;  // hold-last-valid braking this long, then gravity only
 
   // Obstacle sensor.
-  double max_obstacle_speed_m_s = 1.6;  // worst-case human speed when the data is stale
-  double obstacle_timeout_s = 0.1;      // no fresh obstacle for longer: damped braking
+  double max_obstacle_speed_m_s = 1.6;      // worst-case human speed when the data is stale
+  double obstacle_timeout_s = 0.1;          // no fresh obstacle for longer: damped braking
+  bool use_measurement_age = true;          // shrink d by max speed * (now - stamp) every tick
+  double obstacle_distance_margin_m = 0.0;  // subtracted from d (sensor noise, e.g. 3 sigma)
+  double max_plausible_obstacle_speed_m_s = 5.0;  // |pdot_O| above: kObstacleInvalid
+  bool credit_receding_obstacle = false;          // false: n^T pdot_O clamped to <= 0 in v (eq. 3)
+  double payload_max_kg = 0.0;  // added to m_eq (point mass at C, Woodbury: exact)
 
   // Command checks.
   double max_torque_rate_Nm_s = 0.0;  // |dtau/dt| limit, 0 = off
