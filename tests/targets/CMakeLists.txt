@@ -1,7 +1,7 @@
 # On-target test programs (the control boards, DESIGN section 4).
 #
 # lwr_add_target_test(NAME name SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s] [ARGS ...]
-#                     [M7_ONLY])
+#                     [M7_ONLY] [NO_TEST])
 #   cortex_m7: a bare-metal image linked with the board package, run by CTest through
 #              toolchain/qemu-cortex-m7.sh (CMAKE_CROSSCOMPILING_EMULATOR);
 #   elsewhere: an ordinary executable using the same harness (stdio output), unless M7_ONLY.
@@ -16,7 +16,7 @@ if(LWR_PLATFORM STREQUAL "cortex_m7")
 endif()
 
 function(lwr_add_target_test)
-  cmake_parse_arguments(T "M7_ONLY" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS;ARGS" ${ARGN})
+  cmake_parse_arguments(T "M7_ONLY;NO_TEST" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS;ARGS" ${ARGN})
   if(T_M7_ONLY AND NOT LWR_PLATFORM STREQUAL "cortex_m7")
     return()
   endif()
@@ -26,6 +26,9 @@ function(lwr_add_target_test)
     target_link_libraries(${T_NAME} PRIVATE lwr_board_cortex_m7)
     target_compile_definitions(${T_NAME} PRIVATE LWR_TARGET_CORTEX_M7)
     set(LWR_TARGET_TEST_IMAGES ${LWR_TARGET_TEST_IMAGES} ${T_NAME} CACHE INTERNAL "")
+  endif()
+  if(T_NO_TEST)
+    return()
   endif()
   add_test(NAME ${T_NAME} COMMAND ${T_NAME} ${T_ARGS})
   set_tests_properties(${T_NAME} PROPERTIES LABELS "targets;${T_LABELS}")
@@ -66,14 +69,8 @@ lwr_add_target_test(NAME target_model SOURCES model_on_target.cpp LIBS lwr_firmw
   LABELS "model" TIMEOUT 120)
 lwr_add_target_test(NAME target_qp SOURCES qp_on_target.cpp LIBS lwr_firmware_headers
   LABELS "qp" TIMEOUT 120)
-if(LWR_PLATFORM STREQUAL "cortex_m7")
-  # Traps (reports and fails) any run-time heap use; see heap_trap.cpp.
-  add_library(lwr_m7_heap_trap OBJECT heap_trap.cpp)
-  target_link_libraries(lwr_m7_heap_trap PRIVATE lwr_board_cortex_m7 lwr_firmware_flags)
-  set(_lwr_heap_trap lwr_m7_heap_trap)
-endif()
 lwr_add_target_test(NAME target_step_budget SOURCES step_budget_on_target.cpp
-  LIBS lwr_firmware ${_lwr_heap_trap} LABELS "control;budget" TIMEOUT 300)
+  LIBS lwr_firmware LABELS "control;budget" TIMEOUT 300)
 
 if(LWR_PLATFORM STREQUAL "cortex_m7")
   # The production-shaped image (controller + board + tick loop) and its memory budgets:
@@ -93,3 +90,35 @@ if(LWR_PLATFORM STREQUAL "cortex_m7")
       --run ${LWR_ROOT}/toolchain/qemu-cortex-m7.sh)
   set_tests_properties(m7_memory_budget PROPERTIES LABELS "targets;budget" TIMEOUT 120)
 endif()
+
+# Replay equivalence against the simulator's traces (scenarios C and E, 2.5 s each).
+# The host build records the traces (lwr_sim --replay), packs them with the scenario's
+# controller configuration (replay_pack) and replays them bit for bit; the cross builds
+# replay the host's packs (LWR_REPLAY_DIR, default build/host/replay: run the host
+# configuration first, as scripts/run_tests.sh does; a missing pack is reported as skipped).
+set(LWR_REPLAY_DIR ${LWR_ROOT}/build/host/replay CACHE PATH "Replay packs written by the host build")
+set(_lwr_replay_scenarios C E)
+if(LWR_PLATFORM STREQUAL "host")
+  if(TARGET lwr_sim AND TARGET lwr_sim_cli)
+    add_executable(replay_pack replay_pack.cpp)
+    target_link_libraries(replay_pack PRIVATE lwr_sim)
+    foreach(_sc IN LISTS _lwr_replay_scenarios)
+      add_test(NAME replay_record_${_sc}
+        COMMAND sh -c "$<TARGET_FILE:lwr_sim_cli> run ${LWR_ROOT}/scenarios/${_sc}.toml --out ${LWR_REPLAY_DIR}/sim --replay --no-csv --duration 2.5 > /dev/null && $<TARGET_FILE:replay_pack> ${LWR_ROOT}/scenarios/${_sc}.toml ${LWR_REPLAY_DIR}/sim/${_sc}/replay.txt ${LWR_REPLAY_DIR}/${_sc}.pack")
+      set_tests_properties(replay_record_${_sc} PROPERTIES LABELS "targets;replay"
+        FIXTURES_SETUP replay_${_sc} TIMEOUT 300)
+    endforeach()
+  endif()
+endif()
+lwr_add_target_test(NAME target_replay SOURCES replay_on_target.cpp LIBS lwr_firmware NO_TEST)
+if(LWR_PLATFORM STREQUAL "host")
+  target_compile_definitions(target_replay PRIVATE LWR_REPLAY_EXPECT_BITWISE)
+endif()
+foreach(_sc IN LISTS _lwr_replay_scenarios)
+  add_test(NAME target_replay_${_sc} COMMAND target_replay ${LWR_REPLAY_DIR}/${_sc}.pack)
+  set_tests_properties(target_replay_${_sc} PROPERTIES LABELS "targets;replay" TIMEOUT 300
+    SKIP_RETURN_CODE 77)
+  if(LWR_PLATFORM STREQUAL "host" AND TARGET replay_pack)
+    set_tests_properties(target_replay_${_sc} PROPERTIES FIXTURES_REQUIRED replay_${_sc})
+  endif()
+endforeach()

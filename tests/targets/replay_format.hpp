@@ -1,0 +1,148 @@
+// Binary replay pack (tests/targets): a simulator replay trace (docs/scenarios.md "Replay
+// trace", 44 fields per tick) plus the controller configuration of its scenario, as
+// little-endian IEEE-754 doubles, so that every target reads it exactly without a decimal
+// parser (newlib's strtod needs a heap). Written on the host by replay_pack.cpp from the
+// scenario file (lwr::sim::loadFullScenario) and the trace; read by replay_on_target.cpp.
+//
+//   u32 magic 'LWRP', u32 version, u32 config_doubles, u32 ticks,
+//   f64 config[config_doubles]   (visitConfig order below),
+//   f64 record[ticks][kReplayFields]
+//
+// visitConfig lists EVERY field of ControllerConfig and TrajectoryParams. A field added to
+// the controller and missing here keeps its default on the replaying side: the host replay
+// test (bitwise identical torques required) then fails, so the list cannot silently rot.
+#pragma once
+
+#include <cstdint>
+#include <type_traits>
+
+#include "lwr/control/controller.hpp"
+
+namespace lwr::targets {
+
+inline constexpr std::uint32_t kReplayMagic = 0x5052574CU;  // "LWRP"
+inline constexpr std::uint32_t kReplayVersion = 1;
+inline constexpr int kReplayFields = 44;
+inline constexpr int kMaxConfigDoubles = 512;
+
+template <class V, class Cfg, class Traj>
+void visitConfig(V& v, Cfg& c, Traj& t) {
+  v(c.dt_s);
+  v(c.gains.kp);
+  v(c.gains.kd);
+  v(c.Qt);
+  v(c.epsilon);
+  v(c.Qr);
+  v(c.regularize_to_damped_gravity);
+  v(c.null_damping_1_s);
+  v(c.limits.q_min_rad);
+  v(c.limits.q_max_rad);
+  v(c.limits.qd_max_rad_s);
+  v(c.limits.tau_max_Nm);
+  v(c.limits.brake_decel_rad_s2);
+  v(c.limits.return_gain_1_s);
+  v(c.limits.mode);
+  v(c.energy.variant);
+  v(c.energy.E_safe_J);
+  v(c.energy.k_N);
+  v(c.energy.d_safe_m);
+  v(c.energy.d_max_m);
+  v(c.ee_capsule_a_m);
+  v(c.ee_capsule_b_m);
+  v(c.ee_radius_m);
+  v(c.brake_damping_1_s);
+  v(c.q_tolerance_rad);
+  v(c.qd_plausible_factor);
+  v(c.joint_state_timeout_s);
+  v(c.max_obstacle_speed_m_s);
+  v(c.obstacle_timeout_s);
+  v(c.max_torque_rate_Nm_s);
+  v(c.accept_tolerance);
+  v(t.num_waypoints);
+  for (int i = 0; i < control::kMaxWaypoints; ++i) {
+    v(t.position_m[i]);
+    v(t.rotation[i]);
+    v(t.segment_duration_s[i]);
+  }
+  v(t.dwell_s);
+  v(t.approach_duration_s);
+}
+
+// Flattens every scalar to a double (bool/int/enum converted exactly).
+struct ConfigWriter {
+  double* out;
+  int n = 0;
+  void put(double x) {
+    if (n < kMaxConfigDoubles) out[n] = x;
+    ++n;
+  }
+  template <class T>
+  void operator()(const T& x) {
+    if constexpr (std::is_arithmetic_v<T>) {
+      put(static_cast<double>(x));
+    } else if constexpr (std::is_enum_v<T>) {
+      put(static_cast<double>(static_cast<std::underlying_type_t<T>>(x)));
+    } else {  // fixed-size Eigen matrix
+      for (int i = 0; i < x.size(); ++i) put(x.data()[i]);
+    }
+  }
+};
+
+struct ConfigReader {
+  const double* in;
+  int count;
+  int n = 0;
+  bool overrun = false;
+  double get() {
+    if (n >= count) {
+      overrun = true;
+      return 0.0;
+    }
+    return in[n++];
+  }
+  template <class T>
+  void operator()(T& x) {
+    if constexpr (std::is_same_v<T, bool>) {
+      x = get() != 0.0;
+    } else if constexpr (std::is_arithmetic_v<T>) {
+      x = static_cast<T>(get());
+    } else if constexpr (std::is_enum_v<T>) {
+      x = static_cast<T>(static_cast<std::underlying_type_t<T>>(get()));
+    } else {
+      for (int i = 0; i < x.size(); ++i) x.data()[i] = get();
+    }
+  }
+};
+
+// One tick of the trace, decoded from its 44 doubles.
+struct ReplayTick {
+  double now_s = 0.0;
+  hal::JointStateMsg js;
+  hal::ObstacleMsg ob;
+  Vec7<double> tau_Nm = Vec7<double>::Zero();
+  std::uint32_t status_word = 0;
+  std::uint32_t fault_flags = 0;
+};
+
+inline void decodeTick(const double* f, ReplayTick& t) {
+  int i = 1;  // f[0] = k
+  t.now_s = f[i++];
+  t.js.stamp_s = f[i++];
+  t.js.valid = f[i++] != 0.0;
+  for (int j = 0; j < kDof; ++j) t.js.q_rad(j) = f[i++];
+  for (int j = 0; j < kDof; ++j) t.js.qd_rad_s(j) = f[i++];
+  t.ob.stamp_s = f[i++];
+  t.ob.valid = f[i++] != 0.0;
+  t.ob.has_velocity = f[i++] != 0.0;
+  t.ob.shape = static_cast<hal::ObstacleShape>(static_cast<int>(f[i++]));
+  for (int j = 0; j < 3; ++j) t.ob.position_m(j) = f[i++];
+  for (int j = 0; j < 3; ++j) t.ob.velocity_m_s(j) = f[i++];
+  t.ob.radius_m = f[i++];
+  for (int j = 0; j < 3; ++j) t.ob.half_extents_m(j) = f[i++];
+  for (int j = 0; j < 3; ++j) t.ob.segment_end_m(j) = f[i++];
+  for (int j = 0; j < kDof; ++j) t.tau_Nm(j) = f[i++];
+  t.status_word = static_cast<std::uint32_t>(f[i++]);
+  t.fault_flags = static_cast<std::uint32_t>(f[i++]);
+}
+
+}  // namespace lwr::targets
