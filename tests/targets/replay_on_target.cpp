@@ -34,7 +34,7 @@ lwr::hal::TorqueCommandMsg g_cmd;
 lwr::control::StepReport g_report;
 double g_config[tgt::kMaxConfigDoubles];
 double g_record[tgt::kReplayFields];
-std::uint32_t g_samples[kMaxSamples];
+[[maybe_unused]] std::uint32_t g_samples[kMaxSamples];
 
 #if defined(LWR_TARGET_CORTEX_M7)
 using File = int;
@@ -95,8 +95,8 @@ int main(int argc, char** argv) {
 
   double max_rel = 0.0;
   std::uint32_t worst_tick = 0, status_mismatch = 0, fault_mismatch = 0, bitwise_equal = 0;
-  std::uint64_t max_instructions = 0;
-  int samples = 0;
+  [[maybe_unused]] std::uint64_t max_instructions = 0;
+  [[maybe_unused]] int samples = 0;
   tgt::ReplayTick tick;
   for (std::uint32_t k = 0; k < ticks; ++k) {
     if (!readAll(f, g_record, sizeof g_record)) {
