@@ -1,12 +1,14 @@
 # Fuzzing of the controller step (issue 7). Portable: the seeded driver runs on the host
 # (also under ASan+UBSan with LWR_SANITIZE=ON, preset host-asan) and on aarch64 (qemu).
-# Number of controller steps per run: 10^6 on the host (about 2 s in Release, see
-# docs/reliability.md for the measured times), 2x10^5 under qemu-aarch64 (user-mode
-# emulation is ~20x slower).
+# Number of controller steps per run: 10^6 on the host (4-6 s in Release, see
+# docs/reliability.md for the measured times), 3x10^5 under ASan+UBSan (LWR_SANITIZE),
+# 2x10^5 under qemu-aarch64 (user-mode emulation is ~20x slower).
 if(LWR_PLATFORM STREQUAL "cortex_m7")
   return()
 endif()
-if(LWR_PLATFORM STREQUAL "host")
+if(LWR_PLATFORM STREQUAL "host" AND LWR_SANITIZE)
+  set(_lwr_fuzz_steps 300000)  # ASan+UBSan: 10^6 steps took 153 s at -O1 on the loaded machine
+elseif(LWR_PLATFORM STREQUAL "host")
   set(_lwr_fuzz_steps 1000000)
 else()
   set(_lwr_fuzz_steps 200000)
