@@ -3,10 +3,11 @@
 // without and with one energy cone (whole-arm kinetic energy ||L^T qdot+|| <= sqrt(2E)).
 // Timings are per solve with steady_clock; median, p99.9 and max are computed here (not a
 // pass/fail test). Run: build/<dir>/tests/qp/bench_qp
-#include <IpIpoptApplication.hpp>
-#include <IpTNLP.hpp>
 #include <benchmark/benchmark.h>
 
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -130,7 +131,8 @@ class QpNlp : public Ipopt::TNLP {
   }
   bool eval_grad_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number* g) override {
     const Eigen::Map<const Vec> v(x);
-    Eigen::Map<Vec>(g) = p->H * v + p->f;
+    Eigen::Map<Vec> gv(g);
+    gv = p->H * v + p->f;
     return true;
   }
   bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Number* g) override {
@@ -265,7 +267,7 @@ Stats runIpopt(const std::vector<P>& seq, bool warm, int count) {
     const auto b = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(s);
     t.push_back(std::chrono::duration<double, std::micro>(b - a).count());
-    it.push_back(app->Statistics() ? app->Statistics()->IterationCount() : -1);
+    it.push_back(Ipopt::IsValid(app->Statistics()) ? app->Statistics()->IterationCount() : -1);
   }
   return summarise(t, it);
 }

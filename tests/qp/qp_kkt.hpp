@@ -10,10 +10,10 @@
 namespace lwr::qp::check {
 
 struct Kkt {
-  double primal = 0.0;        // max scaled constraint violation
-  double dual = 0.0;          // max wrong-sign multiplier (and ||z|| - y for cones)
+  double primal = 0.0;           // max scaled constraint violation
+  double dual = 0.0;             // max wrong-sign multiplier (and ||z|| - y for cones)
   double complementarity = 0.0;  // max |multiplier * slack| / max(1, |objective|)
-  double stationarity = 0.0;  // ||H x + f - y_b - A^T y_r - sum(y c - F^T z)||_inf / scale
+  double stationarity = 0.0;     // ||H x + f - y_b - A^T y_r - sum(y c - F^T z)||_inf / scale
 };
 
 template <int N, int M, int NC, int CD>
@@ -27,11 +27,15 @@ Kkt kkt(const Problem<N, M, NC, CD>& p, const Solution<N, M, NC, CD>& s) {
     const double y = s.y_bounds(j);
     k.primal = std::max({k.primal, p.lb(j) - x(j), x(j) - p.ub(j)});
     if (y > 0) {
-      if (!std::isfinite(p.lb(j))) k.dual = std::max(k.dual, y);
-      else k.complementarity = std::max(k.complementarity, y * std::fabs(x(j) - p.lb(j)) / obj_scale);
+      if (!std::isfinite(p.lb(j)))
+        k.dual = std::max(k.dual, y);
+      else
+        k.complementarity = std::max(k.complementarity, y * std::fabs(x(j) - p.lb(j)) / obj_scale);
     } else if (y < 0) {
-      if (!std::isfinite(p.ub(j))) k.dual = std::max(k.dual, -y);
-      else k.complementarity = std::max(k.complementarity, -y * std::fabs(p.ub(j) - x(j)) / obj_scale);
+      if (!std::isfinite(p.ub(j)))
+        k.dual = std::max(k.dual, -y);
+      else
+        k.complementarity = std::max(k.complementarity, -y * std::fabs(p.ub(j) - x(j)) / obj_scale);
     }
     scale = std::max(scale, std::fabs(y));
   }
@@ -41,11 +45,17 @@ Kkt kkt(const Problem<N, M, NC, CD>& p, const Solution<N, M, NC, CD>& s) {
     const double y = s.y_rows(r);
     if (nr > 0) k.primal = std::max({k.primal, (p.lbA(r) - ax(r)) / nr, (ax(r) - p.ubA(r)) / nr});
     if (y > 0) {
-      if (!std::isfinite(p.lbA(r))) k.dual = std::max(k.dual, y);
-      else k.complementarity = std::max(k.complementarity, y * std::fabs(ax(r) - p.lbA(r)) / obj_scale);
+      if (!std::isfinite(p.lbA(r)))
+        k.dual = std::max(k.dual, y);
+      else
+        k.complementarity =
+            std::max(k.complementarity, y * std::fabs(ax(r) - p.lbA(r)) / obj_scale);
     } else if (y < 0) {
-      if (!std::isfinite(p.ubA(r))) k.dual = std::max(k.dual, -y);
-      else k.complementarity = std::max(k.complementarity, -y * std::fabs(p.ubA(r) - ax(r)) / obj_scale);
+      if (!std::isfinite(p.ubA(r)))
+        k.dual = std::max(k.dual, -y);
+      else
+        k.complementarity =
+            std::max(k.complementarity, -y * std::fabs(p.ubA(r) - ax(r)) / obj_scale);
     }
     scale = std::max(scale, std::fabs(y) * nr);
   }
@@ -65,10 +75,13 @@ Kkt kkt(const Problem<N, M, NC, CD>& p, const Solution<N, M, NC, CD>& s) {
     }
     k.primal = std::max(k.primal, (nw - t) / gn);
     k.dual = std::max({k.dual, -s.y_cones[i], s.z_cones[i].norm() - s.y_cones[i] * (1 + 1e-12)});
-    // complementarity of the cone pair (t, w) and (y, z): y t - z^T w = 0 at an optimum (dual pair (y, -z))
-    k.complementarity = std::max(k.complementarity, std::fabs(s.y_cones[i] * t - s.z_cones[i].dot(w)) / obj_scale);
+    // complementarity of the cone pair (t, w) and (y, z): y t - z^T w = 0 at an optimum (dual pair
+    // (y, -z))
+    k.complementarity =
+        std::max(k.complementarity, std::fabs(s.y_cones[i] * t - s.z_cones[i].dot(w)) / obj_scale);
     res -= s.y_cones[i] * c.c - c.F.transpose() * s.z_cones[i];
-    scale = std::max(scale, std::fabs(s.y_cones[i]) * (c.c.cwiseAbs().maxCoeff() + c.F.cwiseAbs().maxCoeff()));
+    scale = std::max(
+        scale, std::fabs(s.y_cones[i]) * (c.c.cwiseAbs().maxCoeff() + c.F.cwiseAbs().maxCoeff()));
   }
   k.stationarity = res.cwiseAbs().maxCoeff() / scale;
   return k;
@@ -99,8 +112,10 @@ double farkas(const Problem<N, M, NC, CD>& p, const Solution<N, M, NC, CD>& s, d
     if (!c.enabled) continue;
     res += s.y_cones[i] * c.c - c.F.transpose() * s.z_cones[i];
     bsum += s.z_cones[i].dot(c.g) - s.y_cones[i] * c.d;
-    cone_dual_violation = std::max(cone_dual_violation, s.z_cones[i].norm() - s.y_cones[i] * (1 + 1e-12));
-    scale = std::max(scale, std::fabs(s.y_cones[i]) * (c.c.cwiseAbs().maxCoeff() + c.F.cwiseAbs().maxCoeff()));
+    cone_dual_violation =
+        std::max(cone_dual_violation, s.z_cones[i].norm() - s.y_cones[i] * (1 + 1e-12));
+    scale = std::max(
+        scale, std::fabs(s.y_cones[i]) * (c.c.cwiseAbs().maxCoeff() + c.F.cwiseAbs().maxCoeff()));
   }
   return res.cwiseAbs().maxCoeff() / std::max(scale, 1e-300);
 }

@@ -24,28 +24,37 @@ using Vec = Eigen::Matrix<double, kN, 1>;
 using Mat = Eigen::Matrix<double, kN, kN>;
 
 enum class Kind {
-  kRandom,             // random SPD H, random rows, box
-  kController,         // LWR4 task QP (DESIGN eq. 10-13), q+ / qdot+ rows, torque box, energy row
-  kControllerCone3,    // + translational kinetic energy cone at the tool point (dim 3)
-  kControllerCone7,    // + whole-arm kinetic energy cone ||L^T qdot+|| <= sqrt(2E) (dim 7)
-  kDegenerate,         // duplicated rows, parallel rows, equality rows, fixed variables
-  kManyActive,         // unconstrained optimum far outside: N active constraints
-  kRandomCones,        // random H with one or two random c = 0 cones
-  kGeneralCone,        // one random cone with c != 0
-  kInfeasible,         // contradictory rows / cone outside the box
+  kRandom,           // random SPD H, random rows, box
+  kController,       // LWR4 task QP (DESIGN eq. 10-13), q+ / qdot+ rows, torque box, energy row
+  kControllerCone3,  // + translational kinetic energy cone at the tool point (dim 3)
+  kControllerCone7,  // + whole-arm kinetic energy cone ||L^T qdot+|| <= sqrt(2E) (dim 7)
+  kDegenerate,       // duplicated rows, parallel rows, equality rows, fixed variables
+  kManyActive,       // unconstrained optimum far outside: N active constraints
+  kRandomCones,      // random H with one or two random c = 0 cones
+  kGeneralCone,      // one random cone with c != 0
+  kInfeasible,       // contradictory rows / cone outside the box
 };
 
 inline const char* kindName(Kind k) {
   switch (k) {
-    case Kind::kRandom: return "random";
-    case Kind::kController: return "controller";
-    case Kind::kControllerCone3: return "controller_cone3";
-    case Kind::kControllerCone7: return "controller_cone7";
-    case Kind::kDegenerate: return "degenerate";
-    case Kind::kManyActive: return "many_active";
-    case Kind::kRandomCones: return "random_cones";
-    case Kind::kGeneralCone: return "general_cone";
-    case Kind::kInfeasible: return "infeasible";
+    case Kind::kRandom:
+      return "random";
+    case Kind::kController:
+      return "controller";
+    case Kind::kControllerCone3:
+      return "controller_cone3";
+    case Kind::kControllerCone7:
+      return "controller_cone7";
+    case Kind::kDegenerate:
+      return "degenerate";
+    case Kind::kManyActive:
+      return "many_active";
+    case Kind::kRandomCones:
+      return "random_cones";
+    case Kind::kGeneralCone:
+      return "general_cone";
+    case Kind::kInfeasible:
+      return "infeasible";
   }
   return "?";
 }
@@ -202,15 +211,24 @@ class Generator {
     p.reset();
     const int slot = k % 20;
     Kind kind;
-    if (slot < 4) kind = Kind::kRandom;
-    else if (slot < 8) kind = Kind::kController;
-    else if (slot < 10) kind = Kind::kControllerCone3;
-    else if (slot < 12) kind = Kind::kControllerCone7;
-    else if (slot < 14) kind = Kind::kDegenerate;
-    else if (slot < 15) kind = Kind::kManyActive;
-    else if (slot < 17) kind = Kind::kRandomCones;
-    else if (slot < 18) kind = Kind::kGeneralCone;
-    else kind = Kind::kInfeasible;
+    if (slot < 4)
+      kind = Kind::kRandom;
+    else if (slot < 8)
+      kind = Kind::kController;
+    else if (slot < 10)
+      kind = Kind::kControllerCone3;
+    else if (slot < 12)
+      kind = Kind::kControllerCone7;
+    else if (slot < 14)
+      kind = Kind::kDegenerate;
+    else if (slot < 15)
+      kind = Kind::kManyActive;
+    else if (slot < 17)
+      kind = Kind::kRandomCones;
+    else if (slot < 18)
+      kind = Kind::kGeneralCone;
+    else
+      kind = Kind::kInfeasible;
     switch (kind) {
       case Kind::kRandom: {
         p.H = randomSpd(uni(0.0, 4.0));
@@ -344,6 +362,8 @@ class Generator {
   Data<double> data_;
 };
 
-inline std::string problemName(int k, Kind kind) { return std::to_string(k) + "_" + kindName(kind); }
+inline std::string problemName(int k, Kind kind) {
+  return std::to_string(k) + "_" + kindName(kind);
+}
 
 }  // namespace lwr::qp::testset

@@ -56,7 +56,9 @@ TEST(QpOracle, MatchesCvxoptAndKkt) {
     while (ls >> tok) a.x.push_back(std::strtod(tok.c_str(), nullptr));
     oracle[name] = a;
   }
-  ASSERT_GE(raw.size(), static_cast<std::size_t>(std::getenv("QP_ORACLE_MIN") ? std::atoi(std::getenv("QP_ORACLE_MIN")) : 10000));
+  ASSERT_GE(raw.size(), static_cast<std::size_t>(std::getenv("QP_ORACLE_MIN")
+                                                     ? std::atoi(std::getenv("QP_ORACLE_MIN"))
+                                                     : 10000));
   ASSERT_EQ(oracle.size(), raw.size());
 
   struct Stats {
@@ -82,8 +84,9 @@ TEST(QpOracle, MatchesCvxoptAndKkt) {
     ASSERT_LT(s.iterations, (Workspace<kN, kM, kNC, kCD>::kMaxIterations)) << r.name;
     const Answer& a = oracle.at(r.name);
     auto fail = [&](const std::string& what) {
-      if (++failures <= (std::getenv("QP_ORACLE_SHOW") ? 100000 : 20)) ADD_FAILURE() << r.name << ": " << what << " (status " << toString(status)
-                                          << ", oracle " << a.status << (a.polished ? " polished" : " raw") << ")";
+      if (++failures <= (std::getenv("QP_ORACLE_SHOW") ? 100000 : 20))
+        ADD_FAILURE() << r.name << ": " << what << " (status " << toString(status) << ", oracle "
+                      << a.status << (a.polished ? " polished" : " raw") << ")";
     };
     // Documented limitations (solver.hpp): cones with c != 0 use SQP rounds without a
     // global convergence guarantee, and infeasibility of several jointly infeasible cones
@@ -95,8 +98,8 @@ TEST(QpOracle, MatchesCvxoptAndKkt) {
     if (limited_kind) ++limited_n;
     if (limited_kind && status == SolveStatus::kIterationLimit && a.status != "unknown") {
       ++limited_hits;
-      std::printf("limitation: %s kIterationLimit (oracle %s), primal_feasible %d\n", r.name.c_str(),
-                  a.status.c_str(), s.primal_feasible ? 1 : 0);
+      std::printf("limitation: %s kIterationLimit (oracle %s), primal_feasible %d\n",
+                  r.name.c_str(), a.status.c_str(), s.primal_feasible ? 1 : 0);
       continue;
     }
     if (a.status == "unknown") {
@@ -118,7 +121,8 @@ TEST(QpOracle, MatchesCvxoptAndKkt) {
       for (int j = 0; j < kN; ++j) xs = std::max(xs, std::fabs(a.x[j]));
       for (int j = 0; j < kN; ++j) dx = std::max(dx, std::fabs(s.x(j) - a.x[j]));
       const double dxr = dx / xs;
-      const double dobj = std::fabs(s.objective - a.objective) / std::max(1.0, std::fabs(a.objective));
+      const double dobj =
+          std::fabs(s.objective - a.objective) / std::max(1.0, std::fabs(a.objective));
       S.max_dx = std::max(S.max_dx, dxr);
       S.max_dobj = std::max(S.max_dobj, dobj);
       if (a.polished) {
@@ -142,7 +146,8 @@ TEST(QpOracle, MatchesCvxoptAndKkt) {
       S.max_kkt_s = std::max(S.max_kkt_s, k.stationarity);
       if (!(k.primal <= 1e-9)) fail("primal infeasible " + std::to_string(k.primal));
       if (!(k.dual <= 1e-9)) fail("dual infeasible " + std::to_string(k.dual));
-      if (!(k.complementarity <= 1e-9)) fail("complementarity " + std::to_string(k.complementarity * 1e9) + "e-9");
+      if (!(k.complementarity <= 1e-9))
+        fail("complementarity " + std::to_string(k.complementarity * 1e9) + "e-9");
       if (!(k.stationarity <= 1e-9)) fail("stationarity " + std::to_string(k.stationarity));
     } else if (status == SolveStatus::kInfeasible && s.infeasible_constraint >= 0) {
       double bsum = 0, cdv = 0;

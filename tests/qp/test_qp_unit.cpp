@@ -212,13 +212,30 @@ TEST(QpStatus, InvalidInputNeverNaN) {
   for (int c = 0; c < 7; ++c) {
     P p = good;
     switch (c) {
-      case 0: p.H(2, 3) = nan; break;
-      case 1: p.f(1) = kInf; break;
-      case 2: p.A(0, 0) = nan; p.lbA(0) = 0; break;
-      case 3: p.lb(4) = 2.0; break;                  // lb > ub
-      case 4: p.H(0, 0) = -1.0; break;               // not positive definite
-      case 5: p.lbA(0) = 1.0; p.ubA(0) = 0.0; break; // lbA > ubA
-      case 6: p.cones[0].enabled = true; p.cones[0].d = nan; break;
+      case 0:
+        p.H(2, 3) = nan;
+        break;
+      case 1:
+        p.f(1) = kInf;
+        break;
+      case 2:
+        p.A(0, 0) = nan;
+        p.lbA(0) = 0;
+        break;
+      case 3:
+        p.lb(4) = 2.0;
+        break;  // lb > ub
+      case 4:
+        p.H(0, 0) = -1.0;
+        break;  // not positive definite
+      case 5:
+        p.lbA(0) = 1.0;
+        p.ubA(0) = 0.0;
+        break;  // lbA > ubA
+      case 6:
+        p.cones[0].enabled = true;
+        p.cones[0].d = nan;
+        break;
     }
     WS w;
     Sol s;
@@ -303,9 +320,10 @@ TEST(QpWarmStart, SlowlyVaryingControllerSequence) {
       sum_cold += sc.iterations;
     }
     EXPECT_GT(solved, 1900);
-    std::printf("cone %d: iterations cold max %d mean %.2f, warm max %d mean %.2f, warm outer max %d\n",
-                with_cone, max_cold, double(sum_cold) / solved, max_warm, double(sum_warm) / solved,
-                max_outer_warm);
+    std::printf(
+        "cone %d: iterations cold max %d mean %.2f, warm max %d mean %.2f, warm outer max %d\n",
+        with_cone, max_cold, double(sum_cold) / solved, max_warm, double(sum_warm) / solved,
+        max_outer_warm);
     EXPECT_LT(max_cold, WS::kMaxIterations);
     EXPECT_LT(max_warm, WS::kMaxIterations);
     EXPECT_LT(max_outer_warm, WS::kMaxOuterIterations);

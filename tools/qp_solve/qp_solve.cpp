@@ -30,8 +30,8 @@ struct Runner {
     lwr::qp::SolveStatus s = lwr::qp::SolveStatus::kInvalidInput;
     for (int k = 0; k < repeat; ++k) s = lwr::qp::solve(p, ws, sol, st);
     std::printf("problem %s n %d m %d nc %d cd %d\n", r.name.c_str(), r.n, r.m, r.nc, r.cd);
-    std::printf("status %s\niterations %d\nouter_iterations %d\nactive %d\n",
-                lwr::qp::toString(s), sol.iterations, sol.outer_iterations, sol.num_active);
+    std::printf("status %s\niterations %d\nouter_iterations %d\nactive %d\n", lwr::qp::toString(s),
+                sol.iterations, sol.outer_iterations, sol.num_active);
     std::printf("objective %.17g\nmax_violation %.3e\nprimal_feasible %d\n", sol.objective,
                 sol.max_violation, sol.primal_feasible ? 1 : 0);
     if (s == lwr::qp::SolveStatus::kInfeasible)
@@ -97,8 +97,10 @@ int main(int argc, char** argv) {
   int bad = 0;
   for (const RawProblem& r : problems) {
     if (!dispatch<1>(r, st, repeat)) {
-      std::fprintf(stderr, "problem %s: sizes n=%d m=%d nc=%d cd=%d not supported (n<=8, m<=%d, "
-                   "nc<=%d, cd<=%d)\n", r.name.c_str(), r.n, r.m, r.nc, r.cd, kM, kNC, kCD);
+      std::fprintf(stderr,
+                   "problem %s: sizes n=%d m=%d nc=%d cd=%d not supported (n<=8, m<=%d, "
+                   "nc<=%d, cd<=%d)\n",
+                   r.name.c_str(), r.n, r.m, r.nc, r.cd, kM, kNC, kCD);
       ++bad;
     }
   }

@@ -34,10 +34,14 @@ enum class SolveStatus : std::uint8_t {
 
 constexpr const char* toString(SolveStatus s) {
   switch (s) {
-    case SolveStatus::kOptimal: return "optimal";
-    case SolveStatus::kInfeasible: return "infeasible";
-    case SolveStatus::kIterationLimit: return "iteration_limit";
-    case SolveStatus::kInvalidInput: return "invalid_input";
+    case SolveStatus::kOptimal:
+      return "optimal";
+    case SolveStatus::kInfeasible:
+      return "infeasible";
+    case SolveStatus::kIterationLimit:
+      return "iteration_limit";
+    case SolveStatus::kInvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }
@@ -100,11 +104,11 @@ struct Solution {
 };
 
 struct Settings {
-  bool warm_start = true;            // start from Workspace's previous working set / point
-  double feasibility_tol = 1e-9;     // constraint violation, as a distance in x units
-  double stationarity_tol = 1e-10;   // relative stationarity residual for the cone rounds
-  double dependency_tol = 1e-11;     // linear dependence of a new normal on the working set
-  int max_iterations = -1;           // <= 0 or larger than the compile-time bound: use bound
+  bool warm_start = true;           // start from Workspace's previous working set / point
+  double feasibility_tol = 1e-9;    // constraint violation, as a distance in x units
+  double stationarity_tol = 1e-10;  // relative stationarity residual for the cone rounds
+  double dependency_tol = 1e-11;    // linear dependence of a new normal on the working set
+  int max_iterations = -1;          // <= 0 or larger than the compile-time bound: use bound
 };
 
 }  // namespace lwr::qp

@@ -887,8 +887,8 @@ struct Engine {
   // trust-region iteration): for a fixed working set dx/dnu_j = -J2 J2^T 2 F_j^T w_j, so
   // dpsi_i/dnu_j = 2 (J2^T F_i^T w_i).(J2^T F_j^T w_j) / phi_i^3; safeguarded by the
   // bracket [largest nu with phi > d, smallest nu with phi < d] (bisection / growth).
-  static SolveStatus solveNu(const P& p, W& ws, S& sol, const Settings& st, int max_iter,
-                             int* ids, int count, bool warm) {
+  static SolveStatus solveNu(const P& p, W& ws, S& sol, const Settings& st, int max_iter, int* ids,
+                             int count, bool warm) {
     double lo[NC], hi[NC], phi[NC], ftf[NC];
     bool in_play[NC];
     double hscale = 0.0;
@@ -1043,7 +1043,8 @@ struct Engine {
           // Singular (a cone pinned by the working set): scaled gradient step.
           for (int i = 0; i < NC; ++i) {
             const double sc = hscale / (2.0 * (ftf[i] > 0.0 ? ftf[i] : 1.0));
-            dir[i] = free_set[i] ? g_acc[i] * sc / std::fmax(p.cones[i].d * p.cones[i].d, 1e-300) : 0.0;
+            dir[i] =
+                free_set[i] ? g_acc[i] * sc / std::fmax(p.cones[i].d * p.cones[i].d, 1e-300) : 0.0;
           }
         }
         alpha = 1.0;

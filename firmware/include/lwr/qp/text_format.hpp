@@ -101,8 +101,8 @@ struct TextSink {
 // null) into buf. Returns the number of characters written, excluding the terminating
 // NUL; returns 0 (and writes an empty string when cap > 0) if buf is too small.
 template <int N, int M, int NC, int CD>
-[[nodiscard]] std::size_t formatProblem(const Problem<N, M, NC, CD>& p, const char* name,
-                                        char* buf, std::size_t cap) {
+[[nodiscard]] std::size_t formatProblem(const Problem<N, M, NC, CD>& p, const char* name, char* buf,
+                                        std::size_t cap) {
   if (buf == nullptr || cap == 0) return 0;
   detail::TextSink s{buf, cap, 0, false};
   s.puts("qp ");
