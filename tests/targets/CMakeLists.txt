@@ -69,13 +69,8 @@ lwr_add_target_test(NAME target_model SOURCES model_on_target.cpp LIBS lwr_firmw
   LABELS "model" TIMEOUT 120)
 lwr_add_target_test(NAME target_qp SOURCES qp_on_target.cpp LIBS lwr_firmware_headers
   LABELS "qp" TIMEOUT 120)
-# OPEN ISSUE (docs/targets.md): under qemu-aarch64 Controller::configure() rejects this
-# program's configuration (passes on the Cortex-M7 image and on the host); not registered
-# on aarch64 until understood.
-if(NOT LWR_PLATFORM STREQUAL "aarch64_linux")
-  lwr_add_target_test(NAME target_step_budget SOURCES step_budget_on_target.cpp
-    LIBS lwr_firmware LABELS "control;budget" TIMEOUT 300)
-endif()
+lwr_add_target_test(NAME target_step_budget SOURCES step_budget_on_target.cpp
+  LIBS lwr_firmware LABELS "control;budget" TIMEOUT 300)
 
 if(LWR_PLATFORM STREQUAL "cortex_m7")
   # The production-shaped image (controller + board + tick loop) and its memory budgets:
@@ -96,20 +91,37 @@ if(LWR_PLATFORM STREQUAL "cortex_m7")
   set_tests_properties(m7_memory_budget PROPERTIES LABELS "targets;budget" TIMEOUT 120)
 endif()
 
-# Replay equivalence against the simulator's traces (scenarios C and E, 2.5 s each).
+# Replay equivalence against the simulator's traces: scenario C for 6.0 s (the energy
+# constraint binds from ~2.9 s: the move towards the obstacle) and the whole 6.2 s of
+# scenario E (binding from ~3.0 s, stop at d_safe at ~3.7 s, then held there). A replay
+# starts at t = 0 because the controller's state depends on the whole history.
 # The host build records the traces (lwr_sim --replay), packs them with the scenario's
 # controller configuration (replay_pack) and replays them bit for bit; the cross builds
 # replay the host's packs (LWR_REPLAY_DIR, default build/host/replay: run the host
-# configuration first, as scripts/run_tests.sh does; a missing pack is reported as skipped).
+# configuration first, as scripts/run_tests.sh does). A missing pack is reported as skipped
+# on a developer's machine and FAILS when configured in CI (environment CI=true) or with
+# -DLWR_REPLAY_REQUIRED=ON, so a CI run cannot pass without replaying.
 set(LWR_REPLAY_DIR ${LWR_ROOT}/build/host/replay CACHE PATH "Replay packs written by the host build")
+if("$ENV{CI}" STREQUAL "true" OR "$ENV{CI}" STREQUAL "1")
+  set(_lwr_replay_required_default ON)
+else()
+  set(_lwr_replay_required_default OFF)
+endif()
+option(LWR_REPLAY_REQUIRED "A missing replay pack fails target_replay_* (else: skipped)"
+  ${_lwr_replay_required_default})
 set(_lwr_replay_scenarios C E)
+set(_lwr_replay_duration_C 6.0)
+set(_lwr_replay_duration_E 6.2)
+# Coverage required of each replay (replay_on_target.cpp): binding ticks, E stops at d_safe.
+set(_lwr_replay_args_C 500)
+set(_lwr_replay_args_E 500 stop)
 if(LWR_PLATFORM STREQUAL "host")
   if(TARGET lwr_sim AND TARGET lwr_sim_cli)
     add_executable(replay_pack replay_pack.cpp)
     target_link_libraries(replay_pack PRIVATE lwr_sim)
     foreach(_sc IN LISTS _lwr_replay_scenarios)
       add_test(NAME replay_record_${_sc}
-        COMMAND sh -c "$<TARGET_FILE:lwr_sim_cli> run ${LWR_ROOT}/scenarios/${_sc}.toml --out ${LWR_REPLAY_DIR}/sim --replay --no-csv --duration 2.5 > /dev/null && $<TARGET_FILE:replay_pack> ${LWR_ROOT}/scenarios/${_sc}.toml ${LWR_REPLAY_DIR}/sim/${_sc}/replay.txt ${LWR_REPLAY_DIR}/${_sc}.pack")
+        COMMAND sh -c "$<TARGET_FILE:lwr_sim_cli> run ${LWR_ROOT}/scenarios/${_sc}.toml --out ${LWR_REPLAY_DIR}/sim --replay --no-csv --duration ${_lwr_replay_duration_${_sc}} > /dev/null && $<TARGET_FILE:replay_pack> ${LWR_ROOT}/scenarios/${_sc}.toml ${LWR_REPLAY_DIR}/sim/${_sc}/replay.txt ${LWR_REPLAY_DIR}/${_sc}.pack")
       set_tests_properties(replay_record_${_sc} PROPERTIES LABELS "targets;replay"
         FIXTURES_SETUP replay_${_sc} TIMEOUT 300)
     endforeach()
@@ -120,10 +132,31 @@ if(LWR_PLATFORM STREQUAL "host")
   target_compile_definitions(target_replay PRIVATE LWR_REPLAY_EXPECT_BITWISE)
 endif()
 foreach(_sc IN LISTS _lwr_replay_scenarios)
-  add_test(NAME target_replay_${_sc} COMMAND target_replay ${LWR_REPLAY_DIR}/${_sc}.pack)
-  set_tests_properties(target_replay_${_sc} PROPERTIES LABELS "targets;replay" TIMEOUT 300
-    SKIP_RETURN_CODE 77)
+  add_test(NAME target_replay_${_sc}
+    COMMAND target_replay ${LWR_REPLAY_DIR}/${_sc}.pack ${_lwr_replay_args_${_sc}})
+  set_tests_properties(target_replay_${_sc} PROPERTIES LABELS "targets;replay" TIMEOUT 300)
+  if(NOT LWR_REPLAY_REQUIRED)
+    set_tests_properties(target_replay_${_sc} PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
   if(LWR_PLATFORM STREQUAL "host" AND TARGET replay_pack)
     set_tests_properties(target_replay_${_sc} PROPERTIES FIXTURES_REQUIRED replay_${_sc})
   endif()
 endforeach()
+
+# The 1 kHz loop of the Linux board against the simulator's recorded trace (scenario E,
+# 6.2 s in real time): a HAL backend plays the trace, overruns are counted, injected
+# consecutive overruns must raise the named fault and lead to the backend's brake/hold.
+if((LWR_PLATFORM STREQUAL "host" OR LWR_PLATFORM STREQUAL "aarch64_linux")
+   AND TARGET lwr_hal_linux)
+  lwr_add_target_test(NAME linux_loop_replay SOURCES linux_loop_replay.cpp
+    LIBS lwr_firmware lwr_hal_linux NO_TEST)
+  add_test(NAME linux_loop_replay_E COMMAND linux_loop_replay ${LWR_REPLAY_DIR}/E.pack)
+  set_tests_properties(linux_loop_replay_E PROPERTIES LABELS "targets;replay" TIMEOUT 120
+    RUN_SERIAL TRUE)
+  if(NOT LWR_REPLAY_REQUIRED)
+    set_tests_properties(linux_loop_replay_E PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
+  if(LWR_PLATFORM STREQUAL "host" AND TARGET replay_pack)
+    set_tests_properties(linux_loop_replay_E PROPERTIES FIXTURES_REQUIRED replay_E)
+  endif()
+endif()

@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <type_traits>
+#include <utility>
 
 #include "lwr/control/controller.hpp"
 
@@ -24,6 +25,22 @@ inline constexpr std::uint32_t kReplayMagic = 0x5052574CU;  // "LWRP"
 inline constexpr std::uint32_t kReplayVersion = 1;
 inline constexpr int kReplayFields = 44;
 inline constexpr int kMaxConfigDoubles = 512;
+
+// Fields added to ControllerConfig while the control area works on it (time scaling, limit
+// margin): visited when the header has them, so this file builds against both the
+// committed and the in-progress controller. Detection idiom (C++17 void_t).
+template <class C, class = void>
+struct HasTimeScaling : std::false_type {};
+template <class C>
+struct HasTimeScaling<C, std::void_t<decltype(std::declval<C&>().time_scaling.enabled),
+                                     decltype(std::declval<C&>().time_scaling.rate_min),
+                                     decltype(std::declval<C&>().time_scaling.omega_1_s)>>
+    : std::true_type {};
+template <class C, class = void>
+struct HasLimitMargin : std::false_type {};
+template <class C>
+struct HasLimitMargin<C, std::void_t<decltype(std::declval<C&>().limit_margin)>> : std::true_type {
+};
 
 template <class V, class Cfg, class Traj>
 void visitConfig(V& v, Cfg& c, Traj& t) {
@@ -56,8 +73,23 @@ void visitConfig(V& v, Cfg& c, Traj& t) {
   v(c.joint_state_timeout_s);
   v(c.max_obstacle_speed_m_s);
   v(c.obstacle_timeout_s);
+  v(c.use_measurement_age);
+  v(c.obstacle_distance_margin_m);
+  v(c.max_plausible_obstacle_speed_m_s);
+  v(c.credit_receding_obstacle);
+  v(c.payload_max_kg);
   v(c.max_torque_rate_Nm_s);
   v(c.accept_tolerance);
+  if constexpr (HasTimeScaling<std::remove_const_t<Cfg>>::value) {
+    v(c.time_scaling.enabled);
+    v(c.time_scaling.error_start_m);
+    v(c.time_scaling.error_stop_m);
+    v(c.time_scaling.rate_min);
+    v(c.time_scaling.omega_1_s);
+    v(c.time_scaling.max_rate_decrease_1_s);
+    v(c.time_scaling.max_rate_increase_1_s);
+  }
+  if constexpr (HasLimitMargin<std::remove_const_t<Cfg>>::value) v(c.limit_margin);
   v(t.num_waypoints);
   for (int i = 0; i < control::kMaxWaypoints; ++i) {
     v(t.position_m[i]);
