@@ -1,7 +1,7 @@
 # Controller tests (portable: no KDL/ODE/python; they also build for aarch64).
 lwr_add_gtest(NAME control_building_blocks
   SOURCES test_trajectory.cpp test_task.cpp test_joint_limits.cpp test_obstacle_geometry.cpp
-          test_energy_constraint.cpp
+          test_energy_constraint.cpp test_time_scaling.cpp
   LIBS lwr_firmware lwr_hal_interfaces
   LABELS control)
 

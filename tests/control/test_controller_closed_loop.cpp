@@ -169,3 +169,87 @@ TEST(ControllerClosedLoop, DumpsAndReplaysTheQpOfATick) {
   EXPECT_GE(checked, 6);
 }
 #endif
+
+// Limit margin (docs/controller.md): the QP rows enforce qd_max (1 - m) and the
+// position range shrunk by m x half-range; the plant (integrated here at 0.1 ms
+// substeps, not the controller's one-step Euler prediction) stays within the TRUE limits
+// while the tightened velocity rows are active.
+TEST(ControllerClosedLoop, LimitMarginKeepsThePlantInsideTheTrueLimits) {
+  Plant plant;
+  Controller ctrl;
+  ControllerConfig cfg;
+  cfg.energy.variant = EnergyVariant::kNone;
+  cfg.limit_margin = 0.02;
+  // Joint 0 (the base) nearly at its velocity limit: shrink its limit to make the rows bind.
+  cfg.limits.qd_max_rad_s(0) = 0.25;
+  const TrajectoryParams traj = squareCycle(plant.eePose(), 0.35, 0.1, 0.5);
+  ASSERT_EQ(ctrl.configure(cfg, traj), Status::kOk);
+  const JointLimitParams& ql = ctrl.qpLimits();
+  for (int i = 0; i < kDof; ++i) {
+    const double half = 0.5 * (cfg.limits.q_max_rad(i) - cfg.limits.q_min_rad(i));
+    EXPECT_DOUBLE_EQ(ql.qd_max_rad_s(i), 0.98 * cfg.limits.qd_max_rad_s(i));
+    EXPECT_DOUBLE_EQ(ql.q_max_rad(i), cfg.limits.q_max_rad(i) - 0.02 * half);
+    EXPECT_DOUBLE_EQ(ql.q_min_rad(i), cfg.limits.q_min_rad(i) + 0.02 * half);
+    EXPECT_EQ(ql.tau_max_Nm(i), cfg.limits.tau_max_Nm(i));
+  }
+  hal::TorqueCommandMsg cmd;
+  StepReport rep;
+  double max_ratio = 0.0;
+  int rows_active = 0;
+  while (plant.t_s < 4.0) {
+    ctrl.step(plant.measure(), noObstacle(plant.t_s), plant.t_s, cmd, rep);
+    ASSERT_TRUE(withinLimits(cmd.tau_Nm, cfg));
+    if (rep.active_rows > 0) ++rows_active;
+    for (int s = 0; s < 10; ++s) plant.step(cmd.tau_Nm, kDt / 10);
+    for (int i = 0; i < kDof; ++i) {
+      max_ratio = std::fmax(max_ratio, std::fabs(plant.qd(i)) / cfg.limits.qd_max_rad_s(i));
+      ASSERT_GE(plant.q(i), cfg.limits.q_min_rad(i));
+      ASSERT_LE(plant.q(i), cfg.limits.q_max_rad(i));
+    }
+  }
+  std::printf("limit margin 2%%: %d ticks with a joint-limit row active, max |qd|/qd_max %.5f\n",
+              rows_active, max_ratio);
+  EXPECT_GT(rows_active, 10);
+  EXPECT_GT(max_ratio, 0.95);  // the rows really bound the motion near the limit
+  EXPECT_LE(max_ratio, 1.0);   // the TRUE limit, no tolerance
+}
+
+// Time scaling in closed loop: when the arm cannot follow (a joint-speed limit far below
+// what the reference needs), the rate drops, the tracking error stays bounded and the
+// cycle takes longer; with the scaling off the same run lags far behind the reference.
+TEST(ControllerClosedLoop, TimeScalingSlowsTheReferenceInsteadOfLagging) {
+  auto run = [](bool scaling, double& max_err, double& min_rate, double& phase_end) {
+    Plant plant;
+    Controller ctrl;
+    ControllerConfig cfg;
+    cfg.energy.variant = EnergyVariant::kNone;
+    cfg.time_scaling.enabled = scaling;
+    cfg.limits.qd_max_rad_s.setConstant(0.12);  // far too slow for 1 s moves
+    const TrajectoryParams traj = squareCycle(plant.eePose(), 1.0, 0.1, 0.5);
+    EXPECT_EQ(ctrl.configure(cfg, traj), Status::kOk);
+    hal::TorqueCommandMsg cmd;
+    StepReport rep;
+    max_err = 0.0;
+    min_rate = 1.0;
+    while (plant.t_s < 6.0) {
+      ctrl.step(plant.measure(), noObstacle(plant.t_s), plant.t_s, cmd, rep);
+      EXPECT_EQ(rep.mode, Mode::kTracking);
+      max_err = std::fmax(max_err, rep.tracking_error.head<3>().norm());
+      min_rate = std::fmin(min_rate, rep.phase_rate);
+      plant.step(cmd.tau_Nm, kDt);
+    }
+    phase_end = rep.phase_s;
+  };
+  double e_on, r_on, s_on, e_off, r_off, s_off;
+  run(true, e_on, r_on, s_on);
+  run(false, e_off, r_off, s_off);
+  std::printf(
+      "time scaling: max |e_p| %.4f m (off: %.4f m), min rate %.3f, phase %.3f s at "
+      "t = 6 s\n",
+      e_on, e_off, r_on, s_on);
+  EXPECT_EQ(r_off, 1.0);
+  EXPECT_NEAR(s_off, 6.0, 2e-3);
+  EXPECT_LT(r_on, 0.9);
+  EXPECT_LT(s_on, 5.5);  // the reference waited
+  EXPECT_LT(e_on, 0.5 * e_off);
+}

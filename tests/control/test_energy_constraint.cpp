@@ -2,10 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <cstdio>
 #include <random>
 
 #include "control_test_helpers.hpp"
 #include "lwr/control/energy_constraint.hpp"
+#include "lwr/model/algorithms.hpp"
+#include "lwr/model/model.hpp"
 
 using namespace lwr;
 using namespace lwr::control;
@@ -162,4 +165,94 @@ TEST(EnergyConstraint, ArmConeEqualsKineticEnergyOfTheArm) {
       EXPECT_NEAR(0.5 * r * r, E_brute, 1e-9 * (1 + E_brute));
     }
   }
+}
+
+// Fix of eq. 14 (docs/controller.md): C is a point of link_7, so its velocity one tick
+// ahead is J(q+) qd+ = J qd + dt (J qdd + Jdot qd) + O(dt^2). Oracle independent of the
+// model's Jacobians: the point's position from forward kinematics along the exact
+// constant-acceleration path q(t) = q + qd t + 1/2 qdd t^2, differentiated by central
+// differences at t = dt. With the Jdot term the prediction error is second order in dt
+// (halving dt divides it by ~4); without it, first order (~2).
+namespace {
+struct PredictionErrors {
+  double with_row = 0.0, without_row = 0.0;    // sum over trials |v+ - v_true|, m/s
+  double with_cone = 0.0, without_cone = 0.0;  // sum of |2 E_cone - 2 E_true|, J
+};
+PredictionErrors predictionErrors(double dt) {
+  const Model<double> model = makeLwr4Model<double>();
+  Data<double> data;
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double h = 1e-6;
+  const Vec3<double> c_body(0.02, -0.01, 0.08);  // a point on the end-effector capsule
+  PredictionErrors e;
+  for (int trial = 0; trial < 50; ++trial) {
+    Vec7<double> q, qd;
+    for (int i = 0; i < 7; ++i) {
+      q(i) = 0.7 * u(rng) * model.q_max_rad(i);
+      qd(i) = 1.5 * u(rng);
+    }
+    EXPECT_EQ(updateModel(model, data, q, qd), Status::kOk);
+    const Mat7<double> Minv = data.M.inverse();
+    const Vec7<double> b = data.b;
+    Mat6x7<double> J6 = Mat6x7<double>::Zero();
+    Vec6<double> jd6 = Vec6<double>::Zero();
+    EXPECT_EQ(pointJacobian(model, data, kDof, c_body, J6), Status::kOk);
+    EXPECT_EQ(pointJdotQdot(model, data, kDof, c_body, qd, jd6), Status::kOk);
+    const Mat3x7<double> Jv = J6.topRows<3>();
+    const Vec3<double> jd = jd6.head<3>();
+    Vec3<double> n(u(rng), u(rng), u(rng));
+    n.normalize();
+    const Row7<double> JC = n.transpose() * Jv;
+    // A physically sized acceleration (|qdd_i| <= 20 rad/s^2) and its torque.
+    Vec7<double> qdd;
+    for (int i = 0; i < 7; ++i) qdd(i) = 20.0 * u(rng);
+    const Vec7<double> tau = data.M * qdd + b;
+    Data<double> fk;
+    auto pointAt = [&](double t) {
+      const Vec7<double> qt = q + qd * t + 0.5 * qdd * t * t;
+      EXPECT_EQ(forwardKinematics(model, fk, qt), Status::kOk);
+      return Vec3<double>(fk.body_pose[kDof].p + fk.body_pose[kDof].R * c_body);
+    };
+    const Vec3<double> w_true = (pointAt(dt + h) - pointAt(dt - h)) / (2.0 * h);
+    const double v_true = n.dot(w_true);
+    const double v_with = predictedApproachVelocity(JC, Minv, qd, b, 0.0, tau, dt, n.dot(jd));
+    e.with_row += std::fabs(v_with - v_true);
+    e.without_row += std::fabs(predictedApproachVelocity(JC, Minv, qd, b, 0.0, tau, dt) - v_true);
+    // The row a tau <= ub is exactly v+ <= v_max with the same prediction.
+    Row7<double> a;
+    double ub = 0.0;
+    const double m_eq = 1.0 / (JC * Minv * JC.transpose())(0, 0);
+    EXPECT_EQ(signedEnergyRow(JC, Minv, qd, b, 0.0, m_eq, 0.05, dt, a, ub, n.dot(jd)), Status::kOk);
+    EXPECT_NEAR(a.dot(tau) - ub, (v_with - maxApproachVelocity(0.05, m_eq)) / dt,
+                1e-9 * (1.0 + std::fabs(ub)));
+    // The point cone: ||F tau + g||^2 = w+^T G^-1 w+ (twice the kinetic energy of C).
+    const Mat3<double> G = Jv * Minv * Jv.transpose();
+    const double e_true = w_true.dot(G.inverse() * w_true);
+    EnergyCone<7> with, without;
+    EXPECT_EQ(pointKineticCone(Jv, Minv, qd, b, Vec3<double>::Zero(), 0.3, dt, with, jd),
+              Status::kOk);
+    EXPECT_EQ(pointKineticCone(Jv, Minv, qd, b, Vec3<double>::Zero(), 0.3, dt, without),
+              Status::kOk);
+    e.with_cone += std::fabs((with.F * tau + with.g).squaredNorm() - e_true);
+    e.without_cone += std::fabs((without.F * tau + without.g).squaredNorm() - e_true);
+  }
+  return e;
+}
+}  // namespace
+
+TEST(EnergyConstraint, PredictionIncludesJdotQdotAgainstFiniteDifferencedKinematics) {
+  const PredictionErrors e1 = predictionErrors(1e-3), e2 = predictionErrors(5e-4);
+  std::printf(
+      "v+ error (50 states) at 1 ms: with Jdot qd %.3e m/s, without %.3e m/s; "
+      "at 0.5 ms: %.3e, %.3e\n",
+      e1.with_row, e1.without_row, e2.with_row, e2.without_row);
+  // Order of convergence: second order with the term, first order without.
+  EXPECT_GT(e1.with_row / e2.with_row, 3.5);
+  EXPECT_LT(e1.without_row / e2.without_row, 2.5);
+  EXPECT_GT(e1.with_cone / e2.with_cone, 3.5);
+  EXPECT_LT(e1.without_cone / e2.without_cone, 2.5);
+  // At the control period the term removes most of the prediction error.
+  EXPECT_LT(e1.with_row, 0.1 * e1.without_row);
+  EXPECT_LT(e1.with_cone, 0.1 * e1.without_cone);
 }

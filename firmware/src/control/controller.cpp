@@ -31,6 +31,8 @@ bool validConfig(const ControllerConfig& c) {
       !(l.brake_decel_rad_s2.array() > 0.0).all())
     return false;
   if (!(finite(l.return_gain_1_s) && l.return_gain_1_s >= 0.0)) return false;
+  if (c.time_scaling.enabled && !valid(c.time_scaling)) return false;
+  if (!(finite(c.limit_margin) && c.limit_margin >= 0.0 && c.limit_margin < 0.5)) return false;
   if (!valid(c.energy)) return false;
   if (!c.ee_capsule_a_m.allFinite() || !c.ee_capsule_b_m.allFinite()) return false;
   if (!(finite(c.ee_radius_m) && c.ee_radius_m >= 0.0)) return false;
@@ -84,6 +86,14 @@ Status Controller::configure(const ControllerConfig& cfg, const TrajectoryParams
   const Status st = traj_.configure(traj);
   if (!ok(st)) return st;
   cfg_ = cfg;
+  qp_limits_ = cfg.limits;
+  {
+    const double m = cfg.limit_margin;
+    const Vec7<double> half = 0.5 * (cfg.limits.q_max_rad - cfg.limits.q_min_rad);
+    qp_limits_.q_min_rad = cfg.limits.q_min_rad + m * half;
+    qp_limits_.q_max_rad = cfg.limits.q_max_rad - m * half;
+    qp_limits_.qd_max_rad_s = (1.0 - m) * cfg.limits.qd_max_rad_s;
+  }
   configured_ = true;
   reset();
   return Status::kOk;
@@ -103,6 +113,9 @@ void Controller::reset() {
   have_last_tau_ = false;
   have_obstacle_ = false;
   last_n_ = Vec3<double>::UnitX();
+  phase_.reset(0.0);
+  phase_updated_at_s_ = 0.0;
+  rate_target_ = 1.0;
 }
 
 // Damped braking (fallback): tau = g - s * kappa * M qd with the largest s in [0, 1]
@@ -293,12 +306,34 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
   }
 
   // ---- 3. Task (eq. 10, 11, 16).
-  if (!traj_.started()) (void)traj_.setStart(data_.ee_pose, now_s);
+  if (!traj_.started()) {
+    (void)traj_.setStart(data_.ee_pose, now_s);
+    phase_.reset(now_s);
+    phase_updated_at_s_ = now_s;
+    rate_target_ = 1.0;
+  }
   TrajectorySample ref;
   Vec6<double> xdd_c = Vec6<double>::Zero();
   const Vec6<double> xdot = data_.J_ee * qd;
-  if (!ok(traj_.sample(now_s, ref)) ||
-      !ok(taskAcceleration(ref, data_.ee_pose, xdot, cfg_.gains, xdd_c))) {
+  double t_ref = now_s;
+  bool sampled = false;
+  if (cfg_.time_scaling.enabled) {
+    // Time scaling (time_scaling.hpp, TS-1): sample at the phase s, scale by r, rdot.
+    phase_.advance(cfg_.time_scaling, rate_target_, now_s - phase_updated_at_s_);
+    phase_updated_at_s_ = now_s;
+    t_ref = phase_.phase();
+    sampled = ok(traj_.sample(t_ref, ref));
+    if (sampled) {
+      const double r = phase_.rate(), rd = phase_.rateDot();
+      ref.acceleration = (r * r) * ref.acceleration + rd * ref.velocity;
+      ref.velocity *= r;
+    }
+    report.phase_rate = phase_.rate();
+  } else {
+    sampled = ok(traj_.sample(now_s, ref));
+  }
+  report.phase_s = t_ref;
+  if (!sampled || !ok(taskAcceleration(ref, data_.ee_pose, xdot, cfg_.gains, xdd_c))) {
     faults |= kTrajectoryInvalid;
     finish(tau_brake, Mode::kDampedBraking, faults, now_s, command, report);
     return;
@@ -306,6 +341,8 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
   report.trajectory_segment = ref.segment;
   report.ee_desired = ref.pose;
   report.tracking_error = poseError(ref.pose, data_.ee_pose);
+  if (cfg_.time_scaling.enabled)
+    rate_target_ = rateTarget(cfg_.time_scaling, report.tracking_error.head<3>().norm());
   report.xdd_c = xdd_c;
   Vec7<double> tau_ref = Vec7<double>::Zero();
   if (cfg_.regularize_to_damped_gravity) tau_ref = data_.g - cfg_.null_damping_1_s * (data_.M * qd);
@@ -324,7 +361,7 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
   {
     Mat7<double> A7;
     Vec7<double> lbA7, ubA7, lb, ub;
-    if (!ok(jointLimitRows(lim, q, qd, Minv_, data_.b, dt, A7, lbA7, ubA7, lb, ub))) {
+    if (!ok(jointLimitRows(qp_limits_, q, qd, Minv_, data_.b, dt, A7, lbA7, ubA7, lb, ub))) {
       faults |= kModelFailure;
       finish(tau_brake, Mode::kDampedBraking, faults, now_s, command, report);
       return;
@@ -377,6 +414,8 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
   double v_obs_n = 0.0;  // n^T pdot_O
   Row7<double> J_C = Row7<double>::Zero();
   Mat3x7<double> J_v = Mat3x7<double>::Zero();
+  Vec3<double> jdot_qd_v = Vec3<double>::Zero();  // Jdot_v qd at C, m/s^2 (eq. 14)
+  double jdot_qd_n = 0.0;                         // n^T Jdot_v qd
   double m_eq = 0.0;
   bool geometry_ok = false;
   if (have_obstacle_) {
@@ -412,11 +451,17 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
       if (!cfg_.credit_receding_obstacle && v_obs_n > 0.0) v_obs_n = 0.0;
       Mat6x7<double> Jc6;
       const Vec3<double> c_body = X7.R.transpose() * (cp.c - X7.p);
-      if (!ok(pointJacobian(model_, data_, kDof, c_body, Jc6))) {
+      Vec6<double> jdqd6 = Vec6<double>::Zero();
+      if (!ok(pointJacobian(model_, data_, kDof, c_body, Jc6)) ||
+          !ok(pointJdotQdot(model_, data_, kDof, c_body, qd, jdqd6))) {
         geometry_ok = false;
       } else {
         J_v = Jc6.topRows<3>();
         J_C = cp.n.transpose() * J_v;
+        // C is a material point of link_7 (fixed c_body during the tick): its predicted
+        // velocity needs dt Jdot qd besides dt J qdd (eq. 14, docs/controller.md).
+        jdot_qd_v = jdqd6.head<3>();
+        jdot_qd_n = cp.n.dot(jdot_qd_v);
         if (!ok(equivalentMass(data_, J_C, m_eq))) {
           // J_C ~ 0: C cannot move along n; any mass is "infinite". Use a huge mass so
           // the row still bounds (the tiny) approach speed.
@@ -437,7 +482,8 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
           if (cfg_.energy.variant == EnergyVariant::kSignedDirectional) {
             Row7<double> a;
             double ub = 0.0;
-            st = signedEnergyRow(J_C, Minv_, qd, data_.b, v_obs_n, m_eq, el.E_lim_J, dt, a, ub);
+            st = signedEnergyRow(J_C, Minv_, qd, data_.b, v_obs_n, m_eq, el.E_lim_J, dt, a, ub,
+                                 jdot_qd_n);
             if (ok(st)) {
               problem_.A.row(kQpEnergyRow) = a;
               problem_.ubA(kQpEnergyRow) = ub;
@@ -445,7 +491,8 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
           } else {
             EnergyCone<kQpConeDim> cone;
             st = cfg_.energy.variant == EnergyVariant::kPointKineticCone
-                     ? pointKineticCone(J_v, Minv_, qd, data_.b, p_O_dot, el.E_lim_J, dt, cone)
+                     ? pointKineticCone(J_v, Minv_, qd, data_.b, p_O_dot, el.E_lim_J, dt, cone,
+                                        jdot_qd_v)
                      : armKineticCone(data_.L, qd, data_.b, el.E_lim_J, dt, cone);
             if (ok(st)) {
               problem_.cones[0].F = cone.F;
@@ -519,7 +566,8 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
     }
   }
   if (geometry_ok) {
-    report.predicted_v_m_s = predictedApproachVelocity(J_C, Minv_, qd, data_.b, v_obs_n, tau, dt);
+    report.predicted_v_m_s =
+        predictedApproachVelocity(J_C, Minv_, qd, data_.b, v_obs_n, tau, dt, jdot_qd_n);
     report.predicted_S_J = signedEnergy(m_eq, report.predicted_v_m_s);
     if (!problem_.cones[0].enabled) report.predicted_energy_J = report.predicted_S_J;
   }

@@ -16,6 +16,7 @@
 #include "lwr/control/energy_constraint.hpp"
 #include "lwr/control/fault_flags.hpp"
 #include "lwr/control/obstacle_geometry.hpp"
+#include "lwr/control/time_scaling.hpp"
 #include "lwr/control/trajectory.hpp"
 #include "lwr/hal/messages.hpp"
 #include "lwr/model/algorithms.hpp"
@@ -80,6 +81,8 @@ struct StepReport {
 
   // Task.
   int trajectory_segment = -1;
+  double phase_s = 0.0;     // trajectory phase sampled this tick (= t_s when not scaled)
+  double phase_rate = 1.0;  // ds/dt in [0, 1] (time_scaling.hpp)
   Pose<double> ee_pose{};
   Pose<double> ee_desired{};
   Vec6<double> tracking_error = Vec6<double>::Zero();  // e_p [m], e_o [rad]
@@ -110,6 +113,9 @@ class Controller {
   bool configured() const { return configured_; }
   const ControllerConfig& config() const { return cfg_; }
   const Trajectory& trajectory() const { return traj_; }
+  const PhaseClock& phaseClock() const { return phase_; }
+  // The limits the QP rows enforce (cfg.limits tightened by cfg.limit_margin).
+  const JointLimitParams& qpLimits() const { return qp_limits_; }
   const Model<double>& model() const { return model_; }
   const Data<double>& data() const { return data_; }
   // The QP of the last tick in which it was assembled (for dumps / offline replay).
@@ -138,8 +144,12 @@ class Controller {
   Model<double> model_;
   Data<double> data_;
   ControllerConfig cfg_{};
+  JointLimitParams qp_limits_{};  // cfg_.limits tightened by cfg_.limit_margin (configure)
   Trajectory traj_{};
   bool configured_ = false;
+  PhaseClock phase_{};
+  double phase_updated_at_s_ = 0.0;
+  double rate_target_ = 1.0;  // from the last tick's tracking error
 
   // QP storage (plain structs sized at compile time).
   QpProblem problem_{};

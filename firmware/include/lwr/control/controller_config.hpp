@@ -6,6 +6,7 @@
 #include "lwr/control/energy_constraint.hpp"
 #include "lwr/control/joint_limits.hpp"
 #include "lwr/control/task.hpp"
+#include "lwr/control/time_scaling.hpp"
 
 namespace lwr::control {
 
@@ -20,8 +21,19 @@ struct ControllerConfig {
   bool regularize_to_damped_gravity = true;  // tau_ref = g - null_damping M qd (else 0, paper)
   double null_damping_1_s = 5.0;             // inertia-scaled damping in tau_ref
 
+  // Trajectory time scaling (reference governor, time_scaling.hpp): off by default; the
+  // simulator turns it on by default where the energy constraint is on (docs/scenarios.md).
+  TimeScalingParams time_scaling{};
+
   // Limits (eq. 12) and the braking formulation.
   JointLimitParams limits = defaultJointLimits();
+  // The QP enforces the velocity limits scaled by (1 - limit_margin) and the position
+  // range shrunk by limit_margin x half-range at each end (torque limits unchanged:
+  // the command is exact). Why: eq. 13 is a one-step Euler prediction on the model; the
+  // plant integrates the true dynamics over the tick (and at finer substeps), so a bound
+  // held exactly on the prediction can be exceeded on the plant by the prediction error
+  // (measured ~0.1% in the scenarios). The margin keeps the TRUE limits strict. In [0, 0.5).
+  double limit_margin = 0.01;
 
   // Energy constraint (eq. 4-9, 14, 15).
   EnergyParams energy{};

@@ -7,18 +7,24 @@
 //   S = 1/2 sign(v) m_eq v^2  (moving away is never limited)                  (eq. 8)
 //   E_lim(d): d > d_max: none; d_safe <= d <= d_max: E_safe + k (d - d_safe);
 //             d < d_safe: E_safe                                              (eq. 4-6, 9)
-//   v+ = J_C (qd + dt M^-1 (tau - b)) - n^T pdot_O,  m_eq at q_k              (eq. 14)
+//   v+ = J_C qd + dt (J_C M^-1 (tau - b) + n^T Jdot_v qd) - n^T pdot_O          (eq. 14)
+//   (m_eq, n at q_k). The dt Jdot qd term is the velocity-product (centripetal and
+//   Coriolis) acceleration of C at qdd = 0; leaving it out let the plant overshoot the
+//   binding limit by ~0.6-0.9% of E_lim in scenario C. Callers pass jdot_qd = n^T Jdot_v qd
+//   (m/s^2; model pointJdotQdot at C); the default 0 is the paper's first-order form.
 //
 // Variants (EnergyVariant):
 //  kSignedDirectional (paper, eq. 15): 1/2 sign(v+) m_eq v+^2 <= E_lim is exactly the
 //    half-space v+ <= v_max with v_max = sqrt(2 E_lim / m_eq) (E_lim >= 0) or
 //    -sqrt(-2 E_lim / m_eq) (E_lim < 0): one linear row on tau.
 //  kPointKineticCone: translational kinetic energy of C relative to the obstacle,
-//    1/2 w^T Lambda_C w <= E_lim, w = J_v qd+ - pdot_O, Lambda_C = (J_v M^-1 J_v^T)^-1.
+//    1/2 w^T Lambda_C w <= E_lim, w = J_v qd + dt (J_v qdd + Jdot_v qd) - pdot_O,
+//    Lambda_C = (J_v M^-1 J_v^T)^-1.
 //    With G = J_v M^-1 J_v^T = L_G L_G^T: ||L_G^-1 w|| <= sqrt(2 E_lim), a 3-D cone.
 //  kArmKineticCone: whole-arm kinetic energy 1/2 qd+^T M qd+ <= E_lim; with M = L L^T,
 //    L^T qd+ = L^T qd + dt L^-1 (tau - b): ||F tau + g|| <= sqrt(2 E_lim), a 7-D cone
-//    (obstacle motion does not enter: it bounds the arm's own energy).
+//    (obstacle motion does not enter: it bounds the arm's own energy; it is written in
+//    joint space, so there is no Jdot qd term: qd+ = qd + dt qdd is the whole prediction).
 // The two cone variants are unsigned: they also limit moving away, and with
 // E_lim = 0 they demand a full stop (which may be infeasible in one tick: the
 // controller then falls back to damped braking, which only removes energy).
@@ -112,21 +118,22 @@ inline double approachVelocity(const Row7<double>& J_C, const Vec7<double>& qd,
 inline double predictedApproachVelocity(const Row7<double>& J_C, const Mat7<double>& Minv,
                                         const Vec7<double>& qd, const Vec7<double>& b,
                                         double n_dot_obstacle_velocity_m_s, const Vec7<double>& tau,
-                                        double dt_s) {
-  return J_C.dot(qd + dt_s * (Minv * (tau - b))) - n_dot_obstacle_velocity_m_s;
+                                        double dt_s, double jdot_qd_m_s2 = 0.0) {
+  return J_C.dot(qd + dt_s * (Minv * (tau - b))) + dt_s * jdot_qd_m_s2 -
+         n_dot_obstacle_velocity_m_s;
 }
 
 // Variant kSignedDirectional as one row  a tau <= ub, scaled by 1/dt (units m/s^2):
-//   a = J_C M^-1,  ub = (v_max - J_C qd + n^T pdot_O) / dt + J_C M^-1 b.
+//   a = J_C M^-1,  ub = (v_max - J_C qd + n^T pdot_O) / dt + J_C M^-1 b - n^T Jdot_v qd.
 [[nodiscard]] inline Status signedEnergyRow(const Row7<double>& J_C, const Mat7<double>& Minv,
                                             const Vec7<double>& qd, const Vec7<double>& b,
                                             double n_dot_obstacle_velocity_m_s, double m_eq_kg,
                                             double E_lim_J, double dt_s, Row7<double>& a,
-                                            double& ub) {
+                                            double& ub, double jdot_qd_m_s2 = 0.0) {
   if (!(m_eq_kg > 0.0) || !(dt_s > 0.0) || !std::isfinite(E_lim_J)) return Status::kOutOfRange;
   a.noalias() = J_C * Minv;
   const double v_max = maxApproachVelocity(E_lim_J, m_eq_kg);
-  ub = (v_max - J_C.dot(qd) + n_dot_obstacle_velocity_m_s) / dt_s + a.dot(b);
+  ub = (v_max - J_C.dot(qd) + n_dot_obstacle_velocity_m_s) / dt_s + a.dot(b) - jdot_qd_m_s2;
   return (a.allFinite() && std::isfinite(ub)) ? Status::kOk : Status::kNonFiniteInput;
 }
 
@@ -140,17 +147,18 @@ struct EnergyCone {
 
 // Variant kPointKineticCone into the first 3 rows of a CD >= 3 cone.
 template <int CD>
-[[nodiscard]] inline Status pointKineticCone(const Mat3x7<double>& J_v, const Mat7<double>& Minv,
-                                             const Vec7<double>& qd, const Vec7<double>& b,
-                                             const Vec3<double>& obstacle_velocity_m_s,
-                                             double E_lim_J, double dt_s, EnergyCone<CD>& cone) {
+[[nodiscard]] inline Status pointKineticCone(
+    const Mat3x7<double>& J_v, const Mat7<double>& Minv, const Vec7<double>& qd,
+    const Vec7<double>& b, const Vec3<double>& obstacle_velocity_m_s, double E_lim_J, double dt_s,
+    EnergyCone<CD>& cone, const Vec3<double>& jdot_qd_m_s2 = Vec3<double>::Zero()) {
   static_assert(CD >= 3, "point cone needs 3 rows");
   const Mat3x7<double> JMinv = J_v * Minv;
   const Mat3<double> G = JMinv * J_v.transpose();
   const Eigen::LLT<Mat3<double>> llt(0.5 * (G + G.transpose()));
   if (llt.info() != Eigen::Success) return Status::kNotPositiveDefinite;
   Mat3x7<double> F3 = dt_s * JMinv;
-  Vec3<double> g3 = J_v * qd - dt_s * (JMinv * b) - obstacle_velocity_m_s;
+  // w+ = J_v qd + dt (J_v M^-1 (tau - b) + Jdot_v qd) - pdot_O (eq. 14 for the 3-D point).
+  Vec3<double> g3 = J_v * qd - dt_s * (JMinv * b) + dt_s * jdot_qd_m_s2 - obstacle_velocity_m_s;
   // Column by column (vector right-hand sides): no heap fallback on newlib (docs/targets.md).
   for (int j = 0; j < kDof; ++j) {
     Vec3<double> col = F3.col(j);
