@@ -81,6 +81,19 @@ ControllerSetup buildControllerSetup(const Scenario& sc) {
       c.limits.brake_decel_rad_s2[i] = a[i];
     }
   }
+  // Time scaling (reference governor): on by default where the energy constraint is on.
+  {
+    control::TimeScalingParams& ts = c.time_scaling;
+    ts.enabled = r.boolean("time_scaling", s.energy_constraint);
+    ts.error_start_m = nonNegative(r, "time_scaling_error_start_m", ts.error_start_m);
+    ts.error_stop_m = nonNegative(r, "time_scaling_error_stop_m", ts.error_stop_m);
+    if (!(ts.error_stop_m > ts.error_start_m))
+      r.fail("time_scaling_error_stop_m", "must be > time_scaling_error_start_m");
+    ts.rate_min = nonNegative(r, "time_scaling_rate_min", ts.rate_min);
+    if (!(ts.rate_min < 1.0)) r.fail("time_scaling_rate_min", "must be < 1");
+  }
+  c.limit_margin = nonNegative(r, "limit_margin", c.limit_margin);
+  if (!(c.limit_margin < 0.5)) r.fail("limit_margin", "must be < 0.5");
   c.ee_capsule_a_m = vec3Or(r, "ee_capsule_a_m", c.ee_capsule_a_m);
   c.ee_capsule_b_m = vec3Or(r, "ee_capsule_b_m", c.ee_capsule_b_m);
   c.ee_radius_m = nonNegative(r, "ee_radius_m", c.ee_radius_m);

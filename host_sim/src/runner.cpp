@@ -149,6 +149,7 @@ RunResult runScenario(const LoadedScenario& ls, const UrdfChain& chain, const Ru
   double cycle_start = kNaN, cycle_sum = 0.0, cycle_max = 0.0;
   bool prev_applies = false;
   double final_d = kNaN, final_speed = kNaN, final_S = kNaN;
+  double min_phase_rate = 1.0;  // time scaling: lowest ds/dt (1 = time-indexed reference)
 
   hal::JointStateMsg js;
   hal::ObstacleMsg ob;
@@ -172,9 +173,12 @@ RunResult runScenario(const LoadedScenario& ls, const UrdfChain& chain, const Ru
     const Eigen::Vector3d ee_p = flange.p + flange.R * tool;
     const Eigen::Vector3d ee_v = world.pointVelocity(ee_link, tool);
     control::TrajectorySample ref;
-    const bool have_ref = ok(ctrl->trajectory().sample(t, ref));
-    const Eigen::Vector3d ee_des_v =
-        have_ref ? Eigen::Vector3d(ref.velocity.head<3>()) : Eigen::Vector3d::Zero();
+    // Desired velocity at the phase the controller sampled (time scaling: x'(s) ds/dt).
+    const bool have_ref = ok(ctrl->trajectory().sample(rep.phase_s, ref));
+    const Eigen::Vector3d ee_des_v = have_ref
+                                         ? Eigen::Vector3d(rep.phase_rate * ref.velocity.head<3>())
+                                         : Eigen::Vector3d::Zero();
+    if (rep.trajectory_segment >= 0) min_phase_rate = std::min(min_phase_rate, rep.phase_rate);
     const double pos_err = (rep.ee_desired.p - ee_p).norm();
     const double ori_err = rotationAngle(rep.ee_desired.R.transpose() * flange.R);
     const Eigen::Vector3d obs_p = sc.sensed_obstacle >= 0
@@ -334,6 +338,8 @@ RunResult runScenario(const LoadedScenario& ls, const UrdfChain& chain, const Ru
   put("mean_cycle_duration_s", cycles > 0 ? cycle_sum / cycles : kNaN);
   put("max_cycle_duration_s", cycles > 0 ? cycle_max : kNaN);
   put("trajectory_cycle_period_s", ctrl->trajectory().cyclePeriod());
+  put("time_scaling", setup.config.time_scaling.enabled ? 1 : 0);
+  put("min_phase_rate", min_phase_rate);
   put("peak_ee_speed_m_s", peak_ee_speed);
   put("max_joint_velocity_ratio", max_qd_ratio);
   put("max_joint_torque_ratio", max_tau_ratio);

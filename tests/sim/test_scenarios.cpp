@@ -41,16 +41,15 @@ double fig(const std::string& scenario, const std::string& key) {
   return v;
 }
 
-// The plant's velocity may exceed a bound the controller enforced on its one-step Euler
-// prediction (eq. 13) by the prediction error of one tick; 0.1% of the limit is allowed.
-constexpr double kBoundTolerance = 1e-3;
-
+// Plant limits are checked against the TRUE limits with no tolerance: the controller
+// keeps a margin (ControllerConfig::limit_margin, docs/controller.md) for the one-step
+// prediction error. Not in B and D, where contact forces push the joints (reported only).
 TEST(SimScenarioA, TracksWithinPaperErrorsAtFullDynamics) {
   EXPECT_LE(fig("A", "max_position_error_m"), 5e-3);
   EXPECT_LE(fig("A", "max_orientation_error_rad"), 2.3e-2);
-  // Joint limits respected on the plant (position within 1e-3 of the URDF range).
-  EXPECT_LE(fig("A", "max_joint_position_ratio"), 1.0 + kBoundTolerance);
-  EXPECT_LE(fig("A", "max_joint_velocity_ratio"), 1.0 + kBoundTolerance);
+  // Joint limits respected on the plant.
+  EXPECT_LE(fig("A", "max_joint_position_ratio"), 1.0);
+  EXPECT_LE(fig("A", "max_joint_velocity_ratio"), 1.0);
   EXPECT_LE(fig("A", "max_joint_torque_ratio"), 1.0 + 1e-9);
   // Dynamic motion: a joint at >= 80% of its velocity limit, EE faster than 1 m/s.
   EXPECT_GE(fig("A", "max_joint_velocity_ratio"), 0.8);
@@ -61,12 +60,18 @@ TEST(SimScenarioA, TracksWithinPaperErrorsAtFullDynamics) {
 }
 
 TEST(SimScenarioAPrime, BoundsActiveButNeverExceededOnThePlant) {
-  EXPECT_GT(
-      fig("A_prime", "ticks_joint_limit_row_active") + fig("A_prime", "ticks_torque_bound_active"),
-      0.0);
-  EXPECT_LE(fig("A_prime", "max_joint_velocity_ratio"), 1.0 + kBoundTolerance);
+  // Both kinds of bounds are active in the QP on some ticks (paper Fig. 6).
+  EXPECT_GT(fig("A_prime", "ticks_joint_limit_row_active"), 0.0);
+  EXPECT_GT(fig("A_prime", "ticks_torque_bound_active"), 0.0);
+  EXPECT_LE(fig("A_prime", "max_joint_velocity_ratio"), 1.0);
   EXPECT_LE(fig("A_prime", "max_joint_torque_ratio"), 1.0 + 1e-9);
-  EXPECT_LE(fig("A_prime", "max_joint_position_ratio"), 1.0 + kBoundTolerance);
+  EXPECT_LE(fig("A_prime", "max_joint_position_ratio"), 1.0);
+  std::printf(
+      "A': %g ticks joint-limit row active, %g ticks torque bound active; plant "
+      "ratios q %.4f qd %.4f tau %.4f; max |e_p| %.4f m\n",
+      fig("A_prime", "ticks_joint_limit_row_active"), fig("A_prime", "ticks_torque_bound_active"),
+      fig("A_prime", "max_joint_position_ratio"), fig("A_prime", "max_joint_velocity_ratio"),
+      fig("A_prime", "max_joint_torque_ratio"), fig("A_prime", "max_position_error_m"));
   EXPECT_EQ(fig("A_prime", "plant_saturated_ticks"), 0.0);
   EXPECT_GT(fig("A_prime", "peak_ee_speed_m_s"), fig("A", "peak_ee_speed_m_s"));
 }
@@ -81,8 +86,18 @@ TEST(SimScenarioC, EnergyBoundHeldOnThePlantAndTaskCompleted) {
   EXPECT_LT(fig("C", "min_distance_m"), fig("C", "d_max_m"));
   EXPECT_GT(fig("C", "min_distance_m"), 0.0);
   EXPECT_EQ(fig("C", "contact_ticks"), 0.0);
-  std::printf("cycle duration: A %.3f s, C %.3f s\n", fig("A", "mean_cycle_duration_s"),
-              fig("C", "mean_cycle_duration_s"));
+  // Task completed, slower: the time scaling lets the reference wait for the robot.
+  const double tA = fig("A", "mean_cycle_duration_s"), tC = fig("C", "mean_cycle_duration_s");
+  EXPECT_GT(tC, tA);
+  EXPECT_LT(fig("C", "min_phase_rate"), 1.0);
+  // ... and the tracking error stays small (the governor's error_stop_m, 0.03 m; it was
+  // 0.15 m with the time-indexed reference).
+  EXPECT_LE(fig("C", "max_position_error_m"), 0.03);
+  std::printf(
+      "cycle duration: A %.3f s, C %.3f s (+%.3f s, +%.1f%%); C max |e_p| %.4f m, "
+      "min phase rate %.3f; C violation %.3e J (E_lim %.4f J)\n",
+      tA, tC, tC - tA, 100.0 * (tC - tA) / tA, fig("C", "max_position_error_m"),
+      fig("C", "min_phase_rate"), viol, elim);
 }
 
 TEST(SimScenarioBD, CollisionEnergyAndImpactForceReducedByTheConstraint) {
