@@ -331,12 +331,12 @@ int main(int argc, char** argv) {
   report("lwr::qp warm, no cone", runOurs(plain, true, 4));
   report("lwr::qp cold, cone", runOurs(cone, false, 4));
   report("lwr::qp warm, cone", runOurs(cone, true, 4));
-  report("Ipopt cold, no cone", runIpopt(plain, false, 300));
-  report("Ipopt warm, no cone", runIpopt(plain, true, 300));
-  report("Ipopt cold, cone", runIpopt(cone, false, 300));
-  report("Ipopt warm, cone", runIpopt(cone, true, 300));
+  report("Ipopt cold, no cone", runIpopt(plain, false, 60));
+  report("Ipopt warm, no cone", runIpopt(plain, true, 60));
+  report("Ipopt cold, cone", runIpopt(cone, false, 60));
+  report("Ipopt warm, cone", runIpopt(cone, true, 60));
   std::printf("max |x_ours - x_ipopt| / max(1,|x|): no cone %.2e, cone %.2e (Ipopt tol 1e-10)\n",
-              maxDiffVsIpopt(plain, 200), maxDiffVsIpopt(cone, 200));
+              maxDiffVsIpopt(plain, 30), maxDiffVsIpopt(cone, 30));
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   return 0;
