@@ -186,6 +186,14 @@ class StepFuzzer {
       cfg.max_torque_rate_Nm_s = in.real(0.0, 1e5);
       cfg.q_tolerance_rad = in.real(0.0, 0.2);
       cfg.qd_plausible_factor = in.real(0.5, 3.0);
+      // Fault-handling parameters (docs/controller.md, commit 9542fb1): noise margin,
+      // payload bound, plausibility bound, receding credit, measurement age.
+      cfg.obstacle_distance_margin_m = in.real(-0.05, 0.5);
+      cfg.payload_max_kg = in.real(-1.0, 10.0);
+      cfg.max_plausible_obstacle_speed_m_s = in.real(0.0, 10.0);
+      const std::uint8_t b = in.u8();
+      cfg.credit_receding_obstacle = (b & 1u) != 0u;
+      cfg.use_measurement_age = (b & 2u) == 0u;
     }
     if (cfg_mask & 0x08u) {
       const int w = in.u8() % 4;

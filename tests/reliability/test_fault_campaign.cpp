@@ -10,11 +10,14 @@
 //  3. humans (incl. faster than the arm can brake): a contact has a finite contact energy
 //     in the report and the controller was braking (braking mode or energy row binding) in
 //     >= 90 % of the 100 ms before the contact.
-// KNOWN GAPS: criterion 2 fails today for the fault families listed in kKnownGaps (the
-// controller has no model of sensor noise or payload; docs/reliability.md "Needed
-// controller changes"). They are reported with their figures on every run, not hidden; a
-// failure of criterion 2 in any OTHER family fails the test, and so does any gap family
-// that starts passing (so the list is kept honest: remove it then).
+// The controller is configured with what a user states for each fault family
+// (campaign.hpp Statement: the sensor's sigma -> obstacle_distance_margin_m = 3 sigma, the
+// rated payload 3 kg -> payload_max_kg; latency and velocity noise are bounded by
+// use_measurement_age and by not crediting receding obstacles, both checked).
+// KNOWN GAPS: the fault families listed in kKnownGaps still fail criterion 2 with that
+// configuration (docs/reliability.md). They are reported with their figures on every run,
+// not hidden; a failure of criterion 2 in any OTHER family fails the test, and so does any
+// gap family that starts passing (so the list is kept honest: remove it then).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -103,7 +106,11 @@ TEST(FaultCampaign, BoundableFaultsStayWithinToleranceOrBrakeAndFlag) {
   for (const auto& [fam, n] : gap_total) {
     std::printf("known gap family %s*: %d of %d runs in this shard fail criterion 2\n", fam.c_str(),
                 gap_fail[fam], n);
-    EXPECT_GT(gap_fail[fam], 0) << fam << "* passes in this shard now: remove it from kKnownGaps";
+    // Only a full shard decides that a gap is closed: a subsample (sanitizer builds) may
+    // hold only the passing runs of a partly failing family (e.g. payload_1kg on C and E).
+    if (g_subsample == 1) {
+      EXPECT_GT(gap_fail[fam], 0) << fam << "* passes in this shard now: remove it from kKnownGaps";
+    }
   }
 }
 

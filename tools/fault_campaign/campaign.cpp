@@ -174,8 +174,8 @@ struct CaseList {
   std::vector<FaultCase> cases;
   std::vector<int> replicates;  // number of seeds per case
   void add(const std::string& name, Category c, const f::FaultConfig& fc, const std::string& desc,
-           int reps = 1) {
-    cases.push_back(FaultCase{name, c, fc, desc});
+           int reps = 1, const Statement& stated = {}) {
+    cases.push_back(FaultCase{name, c, fc, desc, stated});
     replicates.push_back(reps);
   }
 };
@@ -190,7 +190,11 @@ CaseList sensorAndPlantCases() {
     c.obstacle.position_noise_sigma_m = s;
     char n[64];
     std::snprintf(n, sizeof n, "dist_noise_%gmm", s * 1e3);
-    L.add(n, B, c, "obstacle position noise, stated sigma per axis (velocity exact)", 2);
+    Statement st;
+    st.position_sigma_m = s;
+    L.add(n, B, c,
+          "obstacle position noise, stated sigma per axis (velocity exact); controller told sigma",
+          2, st);
   }
   for (double s : {0.02, 0.05, 0.10}) {
     f::FaultConfig c;
@@ -198,7 +202,13 @@ CaseList sensorAndPlantCases() {
     c.obstacle.velocity_noise_sigma_m_s = s;
     char n[64];
     std::snprintf(n, sizeof n, "dist_vel_noise_%gm_s", s);
-    L.add(n, B, c, "obstacle position noise 5 mm + velocity noise, stated sigma per axis", 2);
+    Statement st;
+    st.position_sigma_m = 0.005;
+    st.velocity_sigma_m_s = s;
+    L.add(n, B, c,
+          "obstacle position noise 5 mm + velocity noise, stated sigma per axis; controller told "
+          "both sigmas",
+          2, st);
   }
   for (double p : {0.01, 0.10, 0.30}) {
     f::FaultConfig c;
@@ -232,13 +242,20 @@ CaseList sensorAndPlantCases() {
     c.plant.payload_kg = m;
     char n[64];
     std::snprintf(n, sizeof n, "payload_%gkg", m);
-    L.add(n, B, c, "unknown payload on link_7 (5 cm from the flange), plant only");
+    Statement st;
+    st.payload_max_kg = 3.0;  // the rated maximum (issue 7: payload 0-3 kg), not the actual mass
+    L.add(n, B, c,
+          "unknown payload on link_7 (5 cm from the flange), plant only; controller told the "
+          "rated maximum 3 kg",
+          1, st);
   }
   // ---- other faults (reported; command checks apply)
   {
     f::FaultConfig c;
     c.obstacle.position_noise_sigma_m = 0.05;
-    L.add("dist_noise_50mm", O, c, "obstacle noise beyond the stated sigma", 2);
+    Statement st;
+    st.position_sigma_m = 0.02;  // the sensor is stated at 20 mm, it delivers 50 mm
+    L.add("dist_noise_50mm", O, c, "obstacle noise 50 mm beyond the stated sigma (20 mm)", 2, st);
   }
   for (double d : {0.2, 1.0}) {
     f::FaultConfig c;
@@ -380,12 +397,17 @@ CaseList humanCases(bool with_noise_variants) {
         c.human.speed_m_s = v;
         // Arrive at the arm's path (y ~ 0.45) around t = 4.6 s when the EE is on segment 2->3.
         c.human.start_time_s = std::max(0.0, 4.6 - (1.6 - 0.45) / v);
-        if (noise) c.obstacle.position_noise_sigma_m = 0.01;
+        Statement st;
+        if (noise) {
+          c.obstacle.position_noise_sigma_m = 0.01;
+          st.position_sigma_m = 0.01;
+        }
         char n[96];
         std::snprintf(n, sizeof n, "human_%s_%gm_s%s", kind, v, noise ? "_noise10mm" : "");
         L.add(n, Category::kHumanFast, c,
               std::string("human sphere r 0.15 m walking at this speed, ") +
-                  (into ? "through the arm's path" : "stopping 0.25 m short of it"));
+                  (into ? "through the arm's path" : "stopping 0.25 m short of it"),
+              1, st);
       }
     }
   }
@@ -438,11 +460,27 @@ std::vector<RunSpec> buildMatrix(const std::string& scenario_dir) {
 }
 
 // ------------------------------------------------------------------------------------
+bool applyStatement(const Statement& s, control::ControllerConfig& cfg) {
+  // The velocity-noise and latency arguments need these two behaviours of the controller.
+  if (cfg.credit_receding_obstacle || !cfg.use_measurement_age) return false;
+  if (!(s.position_sigma_m >= 0.0) || !(s.velocity_sigma_m_s >= 0.0) || !(s.payload_max_kg >= 0.0))
+    return false;
+  cfg.obstacle_distance_margin_m =
+      std::max(cfg.obstacle_distance_margin_m, kDistanceMarginPerSigma * s.position_sigma_m);
+  cfg.payload_max_kg = std::max(cfg.payload_max_kg, s.payload_max_kg);
+  return true;
+}
+
 RunRow runOne(const RunSpec& spec) {
   const auto wall0 = std::chrono::steady_clock::now();
   const sim::LoadedScenario ls = sim::loadFullScenario(spec.scenario_file);
   const sim::Scenario& sc = ls.scenario;
-  const control::ControllerConfig& cfg = ls.setup.config;
+  control::ControllerConfig cfg = ls.setup.config;
+  if (!applyStatement(spec.fault.stated, cfg)) {
+    throw std::runtime_error(spec.scenario_file +
+                             ": configuration contradicts the fault statement (receding "
+                             "obstacle credited or measurement age off)");
+  }
   const f::FaultConfig& fc = spec.fault.faults;
 
   RunRow row;
@@ -451,6 +489,8 @@ RunRow runOne(const RunSpec& spec) {
   row.description = spec.fault.description;
   row.category = spec.fault.category;
   row.seed = spec.seed;
+  row.cfg_distance_margin_m = cfg.obstacle_distance_margin_m;
+  row.cfg_payload_max_kg = cfg.payload_max_kg;
 
   // Plant: model error applied to a copy of the URDF chain; the human replaces the sensed
   // obstacle.
@@ -651,7 +691,8 @@ const char* kCsvHeader =
     "contact_arm_speed_m_s,peak_contact_force_N,pre_contact_braking_fraction,"
     "pre_contact_max_torque_ratio,pre_contact_arm_decel_m_s2,fault_flags,fault_flag_names,"
     "fault_ticks,braking_ticks,skipped_ticks,max_solver_iterations,waypoints_reached,"
-    "baseline_waypoints,task_completed,wall_s,description";
+    "baseline_waypoints,task_completed,wall_s,description,cfg_distance_margin_m,"
+    "cfg_payload_max_kg";
 
 std::string flagNames(std::uint32_t flags) {
   char buf[1024];
@@ -692,7 +733,8 @@ void writeCsv(const std::vector<RunRow>& rows, const std::string& path) {
        << flagNames(r.fault_flags) << ',' << r.fault_ticks << ',' << r.braking_ticks << ','
        << r.skipped_ticks << ',' << r.max_solver_iterations << ',' << r.waypoints_reached << ','
        << r.baseline_waypoints << ',' << (r.task_completed ? 1 : 0) << ',' << num(r.wall_s) << ",\""
-       << r.description << "\"\n";
+       << r.description << "\"," << num(r.cfg_distance_margin_m) << ',' << num(r.cfg_payload_max_kg)
+       << "\n";
   }
 }
 
@@ -753,6 +795,10 @@ std::vector<RunRow> readCsv(const std::string& path) {
     r.task_completed = c[30] == "1";
     r.wall_s = d(31);
     r.description = c[32];
+    if (c.size() >= 35) {
+      r.cfg_distance_margin_m = d(33);
+      r.cfg_payload_max_kg = d(34);
+    }
     rows.push_back(r);
   }
   return rows;
@@ -807,8 +853,8 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
         "a tick where the controller flagged a fault and braked (<= 0 passes).\n\n";
   os << "| scenario | fault | cat | max viol J | E_lim J | excess J | min d m | contact E J | "
         "F peak N | pre-contact brake | pre-contact tau ratio | flags | brake ticks | wp | task | "
-        "check |\n";
-  os << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "told: margin m / payload kg | check |\n";
+  os << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     const std::string chk = checkRow(r);
     os << "| " << r.scenario << " | " << r.fault << " | " << toString(r.category) << " | "
@@ -820,6 +866,7 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
        << (r.contact ? num(r.pre_contact_max_torque_ratio) : std::string("-")) << " | "
        << flagNames(r.fault_flags) << " | " << r.braking_ticks << " | " << r.waypoints_reached
        << "/" << r.baseline_waypoints << " | " << (r.task_completed ? "yes" : "no") << " | "
+       << num(r.cfg_distance_margin_m) << " / " << num(r.cfg_payload_max_kg) << " | "
        << (chk.empty() ? "pass" : chk) << " |\n";
   }
 }

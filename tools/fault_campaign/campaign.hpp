@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "lwr/control/controller_config.hpp"
 #include "lwr/sim/faults/faulty_hardware.hpp"
 
 namespace lwr::campaign {
@@ -22,11 +23,26 @@ enum class Category {
 };
 const char* toString(Category c);
 
+// What a user states to the controller about a fault family (the sensor's data sheet, the
+// robot's rated payload), turned into ControllerConfig parameters by applyStatement(). The
+// fault itself stays unknown: e.g. the payload runs inject 1, 2 or 3 kg, the controller is
+// told "up to 3 kg" in all of them.
+struct Statement {
+  double position_sigma_m = 0.0;    // obstacle position noise, stated sigma per axis
+  double velocity_sigma_m_s = 0.0;  // obstacle velocity noise, stated sigma per axis
+  double payload_max_kg = 0.0;      // rated maximum payload at the tool
+};
+
+// Distance margin per stated sigma: the distance error of an isotropic per-axis Gaussian
+// position error is its projection on n, N(0, sigma^2); 3 sigma = 99.87 % one-sided.
+constexpr double kDistanceMarginPerSigma = 3.0;
+
 struct FaultCase {
   std::string name;
   Category category = Category::kBaseline;
   sim::faults::FaultConfig faults;
   std::string description;
+  Statement stated;
 };
 
 struct RunSpec {
@@ -75,11 +91,23 @@ struct RunRow {
   int baseline_waypoints = -1;  // the same scenario without fault (filled by the campaign)
   bool task_completed = false;  // waypoints_reached >= baseline_waypoints
   double wall_s = 0.0;
+  // What the controller was told (Statement -> ControllerConfig).
+  double cfg_distance_margin_m = 0.0;
+  double cfg_payload_max_kg = 0.0;
 };
 
 // The matrix: scenarios C (pass-by), D (contact), E (stop at d_safe) of scenarios/, each
 // with every fault case, plus the human cases on C. Seeds fixed.
 std::vector<RunSpec> buildMatrix(const std::string& scenario_dir);
+
+// The scenario's controller configuration + the statement: obstacle_distance_margin_m =
+// kDistanceMarginPerSigma * position_sigma_m, payload_max_kg. The velocity sigma has no
+// controller parameter: the controller never credits a receding obstacle velocity
+// (credit_receding_obstacle = false is required and checked), so noise can only make v
+// larger (more conservative). Latency needs no statement: use_measurement_age shrinks d by
+// max_obstacle_speed_m_s * (now - stamp) every tick (required and checked).
+// Returns false if the scenario's configuration contradicts the statement.
+bool applyStatement(const Statement& s, control::ControllerConfig& cfg);
 
 RunRow runOne(const RunSpec& spec);
 
