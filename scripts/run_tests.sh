@@ -6,7 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 JOBS=${JOBS:-$(nproc)}
-CONFIGS=${LWR_TEST_CONFIGS:-"host host-asan aarch64 cortex-m7"}
+# host first: it writes the replay packs (build/host/replay) the cross targets replay;
+# host-asan last, because it rewrites those packs with its own build.
+CONFIGS=${LWR_TEST_CONFIGS:-"host aarch64 cortex-m7 host-asan"}
 status=0
 for preset in $CONFIGS; do
   case $preset in
