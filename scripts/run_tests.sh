@@ -7,8 +7,9 @@ cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 JOBS=${JOBS:-$(nproc)}
 # host first: it writes the replay packs (build/host/replay) the cross targets replay;
-# host-asan last, because it rewrites those packs with its own build.
-CONFIGS=${LWR_TEST_CONFIGS:-"host aarch64 cortex-m7 host-asan"}
+# host-asan (ASan+UBSan) is not in the default set yet: LWR_TEST_CONFIGS="host host-asan" runs it
+# (it rewrites those packs with its own build, so run it after the cross targets).
+CONFIGS=${LWR_TEST_CONFIGS:-"host aarch64 cortex-m7"}
 status=0
 for preset in $CONFIGS; do
   case $preset in

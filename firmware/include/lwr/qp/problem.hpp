@@ -87,7 +87,7 @@ struct Solution {
   Eigen::Matrix<double, N, 1> y_bounds = Eigen::Matrix<double, N, 1>::Zero();
   Eigen::Matrix<double, M, 1> y_rows = Eigen::Matrix<double, M, 1>::Zero();
   double y_cones[NC] = {};
-  Eigen::Matrix<double, CD, 1> z_cones[NC];
+  Eigen::Matrix<double, CD, 1> z_cones[NC];  // zeroed by the constructor (Eigen leaves it raw)
   double objective = 0.0;
   int iterations = 0;        // active-set steps (adds + drops), all outer iterations together
   int outer_iterations = 0;  // cone linearisation rounds (1 when no cone is active)
@@ -101,6 +101,12 @@ struct Solution {
   // kInfeasible: the y_* fields hold a Farkas certificate instead of multipliers (see
   // solver.hpp); infeasible_constraint is the id of the constraint that could not be added.
   int infeasible_constraint = -1;
+
+  // Every field has a defined value, so copies (`sol = Solution()`) never read
+  // uninitialised memory (GCC -Werror=maybe-uninitialized under the sanitizer build).
+  Solution() {
+    for (int i = 0; i < NC; ++i) z_cones[i].setZero();
+  }
 };
 
 struct Settings {
