@@ -481,6 +481,11 @@ RunRow runOne(const RunSpec& spec) {
                              ": configuration contradicts the fault statement (receding "
                              "obstacle credited or measurement age off)");
   }
+  // Human-approach runs measure the arm's reaction to the human at the full-speed reference:
+  // the phase governor of time scaling (scenario C) is switched off there, so the arm is not
+  // slowed by its tracking error before the human arrives (the more demanding case for the
+  // energy at contact).
+  if (spec.fault.category == Category::kHumanFast) cfg.time_scaling.enabled = false;
   const f::FaultConfig& fc = spec.fault.faults;
 
   RunRow row;
