@@ -235,19 +235,26 @@ def checks(runs):
     if "A" in runs:
         add("A", "position error ≤ 5e-3 m (%.2e)" % g("A", "max_position_error_m"), g("A", "max_position_error_m") <= 5e-3)
         add("A", "orientation error ≤ 2.3e-2 rad (%.2e)" % g("A", "max_orientation_error_rad"), g("A", "max_orientation_error_rad") <= 2.3e-2)
+        add("A", "plant q, q̇, τ within the true limits (ratios %.4f, %.4f, %.4f ≤ 1)" % (g("A", "max_joint_position_ratio"), g("A", "max_joint_velocity_ratio"), g("A", "max_joint_torque_ratio")),
+            g("A", "max_joint_position_ratio") <= 1.0 and g("A", "max_joint_velocity_ratio") <= 1.0 and g("A", "max_joint_torque_ratio") <= 1.0 + 1e-9)
         add("A", "a joint ≥ 80%% of its velocity limit (%.2f)" % g("A", "max_joint_velocity_ratio"), g("A", "max_joint_velocity_ratio") >= 0.8)
         add("A", "peak EE speed ≥ 1 m/s (%.2f)" % g("A", "peak_ee_speed_m_s"), g("A", "peak_ee_speed_m_s") >= 1.0)
     if "A_prime" in runs:
-        add("A'", "bounds active on some ticks (%d)" % g("A_prime", "ticks_joint_limit_row_active"), g("A_prime", "ticks_joint_limit_row_active") + g("A_prime", "ticks_torque_bound_active") > 0)
-        add("A'", "velocity ≤ limit (+0.1%%) on the plant (%.4f)" % g("A_prime", "max_joint_velocity_ratio"), g("A_prime", "max_joint_velocity_ratio") <= 1.001)
+        add("A'", "joint-limit rows active on some ticks (%d)" % g("A_prime", "ticks_joint_limit_row_active"), g("A_prime", "ticks_joint_limit_row_active") > 0)
+        add("A'", "torque bounds active on some ticks (%d)" % g("A_prime", "ticks_torque_bound_active"), g("A_prime", "ticks_torque_bound_active") > 0)
+        add("A'", "plant q, q̇, τ within the true limits, no tolerance (ratios %.4f, %.4f, %.4f ≤ 1)" % (g("A_prime", "max_joint_position_ratio"), g("A_prime", "max_joint_velocity_ratio"), g("A_prime", "max_joint_torque_ratio")),
+            g("A_prime", "max_joint_position_ratio") <= 1.0 and g("A_prime", "max_joint_velocity_ratio") <= 1.0 and g("A_prime", "max_joint_torque_ratio") <= 1.0 + 1e-9)
+        add("A'", "plant never saturated the command (%d ticks)" % g("A_prime", "plant_saturated_ticks"), g("A_prime", "plant_saturated_ticks") == 0)
     if "C" in runs:
         lim = max(1e-4, 0.01 * g("C", "E_lim_at_max_violation_J"))
         add("C", "S − E_lim ≤ max(1e-4, 1%% E_lim) (%.2e ≤ %.2e)" % (g("C", "max_energy_violation_J"), lim), g("C", "max_energy_violation_J") <= lim)
         add("C", "binding ≥ 5%% of ticks (%.3f)" % g("C", "fraction_constraint_binding"), g("C", "fraction_constraint_binding") >= 0.05)
-        add("C", "cycles completed (%d)" % g("C", "cycles_completed"), g("C", "cycles_completed") >= 1)
+        add("C", "cycles completed ≥ A's (%d vs %d)" % (g("C", "cycles_completed"), g("A", "cycles_completed")), g("C", "cycles_completed") >= g("A", "cycles_completed"))
+        add("C", "tracking error ≤ 0.03 m (%.4f)" % g("C", "max_position_error_m"), g("C", "max_position_error_m") <= 0.03)
     if "B" in runs and "D" in runs:
         add("B, D", "contact in both", g("B", "contact_ticks") > 0 and g("D", "contact_ticks") > 0)
         add("D", "energy at contact ≤ E_safe + 1e-3 (%.4f J)" % g("D", "energy_at_first_contact_J"), g("D", "energy_at_first_contact_J") <= g("D", "E_safe_J") + 1e-3)
+        add("B", "energy at contact > 10× D's (%.3f J)" % g("B", "energy_at_first_contact_J"), g("B", "energy_at_first_contact_J") > 10 * g("D", "energy_at_first_contact_J"))
         r = g("D", "peak_transient_contact_force_N") / max(1e-9, g("B", "peak_transient_contact_force_N"))
         add("D", "20 ms impact force ≤ 30%% of B's (%.0f%%)" % (100 * r), r <= 0.3)
     if "E" in runs:
