@@ -12,6 +12,7 @@
 #include <cstdint>
 
 #include "controller_setup.hpp"
+#include "harness/fake_lifecycle_hardware.hpp"
 #include "lwr/hal/cortex_m7/board.hpp"
 
 namespace {
@@ -20,21 +21,8 @@ namespace board = lwr::hal::cortex_m7;
 namespace hal = lwr::hal;
 constexpr int kTicks = 200;
 
-class LoopbackHardware final : public hal::RobotHardware {
+class LoopbackHardware final : public lwr::targets::FakeLifecycleHardware {
  public:
-  hal::HalStatus configure() override {
-    state_ = hal::LifecycleState::kInactive;
-    return hal::HalStatus::kOk;
-  }
-  hal::HalStatus activate() override {
-    state_ = hal::LifecycleState::kActive;
-    return hal::HalStatus::kOk;
-  }
-  hal::HalStatus deactivate() override {
-    state_ = hal::LifecycleState::kInactive;
-    return hal::HalStatus::kOk;
-  }
-  hal::LifecycleState state() const override { return state_; }
   hal::HalStatus readJointState(hal::JointStateMsg& out) override {
     out = lwr::targets::jointState(lwr::targets::homePosture(), lwr::Vec7<double>::Zero(), now_s);
     return hal::HalStatus::kOk;
@@ -45,14 +33,10 @@ class LoopbackHardware final : public hal::RobotHardware {
   }
   hal::HalStatus writeTorque(const hal::TorqueCommandMsg& cmd) override {
     last_ = cmd;
-    return state_ == hal::LifecycleState::kActive ? hal::HalStatus::kOk
-                                                  : hal::HalStatus::kNotActive;
+    return active() ? hal::HalStatus::kOk : hal::HalStatus::kNotActive;
   }
   double now_s = 0.0;
   hal::TorqueCommandMsg last_{};
-
- private:
-  hal::LifecycleState state_ = hal::LifecycleState::kUnconfigured;
 };
 
 lwr::control::Controller g_controller;

@@ -23,6 +23,7 @@
 #include <ctime>
 #include <vector>
 
+#include "harness/fake_lifecycle_hardware.hpp"
 #include "harness/target_test.hpp"
 #include "lwr/hal/linux/periodic_loop.hpp"
 #include "replay_format.hpp"
@@ -34,22 +35,9 @@ namespace hal = lwr::hal;
 namespace rt = lwr::hal::linux_rt;
 
 // Plays the trace: tick `k` is the record the loop is at.
-class TraceHardware final : public hal::RobotHardware {
+class TraceHardware final : public lwr::targets::FakeLifecycleHardware {
  public:
   explicit TraceHardware(const std::vector<double>& records) : records_(records) {}
-  hal::HalStatus configure() override {
-    state_ = hal::LifecycleState::kInactive;
-    return hal::HalStatus::kOk;
-  }
-  hal::HalStatus activate() override {
-    state_ = hal::LifecycleState::kActive;
-    return hal::HalStatus::kOk;
-  }
-  hal::HalStatus deactivate() override {
-    state_ = hal::LifecycleState::kInactive;
-    return hal::HalStatus::kOk;
-  }
-  hal::LifecycleState state() const override { return state_; }
   hal::HalStatus readJointState(hal::JointStateMsg& out) override {
     if (!load()) return hal::HalStatus::kNotActive;
     out = tick_.js;
@@ -61,7 +49,7 @@ class TraceHardware final : public hal::RobotHardware {
     return hal::HalStatus::kOk;
   }
   hal::HalStatus writeTorque(const hal::TorqueCommandMsg& cmd) override {
-    if (state_ != hal::LifecycleState::kActive || !load()) return hal::HalStatus::kNotActive;
+    if (!active() || !load()) return hal::HalStatus::kNotActive;
     ++written;
     const double scale = std::max(1.0, tick_.tau_Nm.cwiseAbs().maxCoeff());
     const double rel = (cmd.tau_Nm - tick_.tau_Nm).cwiseAbs().maxCoeff() / scale;
@@ -94,7 +82,6 @@ class TraceHardware final : public hal::RobotHardware {
   const std::vector<double>& records_;
   std::size_t k_ = 0, loaded_ = 0;
   tgt::ReplayTick tick_;
-  hal::LifecycleState state_ = hal::LifecycleState::kUnconfigured;
 };
 
 struct App {
