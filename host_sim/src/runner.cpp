@@ -202,7 +202,8 @@ RunResult runScenario(const LoadedScenario& ls, const UrdfChain& chain, const Ru
     peak_ee_speed = std::max(peak_ee_speed, ee_v.norm());
     max_iter = std::max(max_iter, rep.iterations);
     if (rep.faults != 0) ++fault_ticks;
-    if (rep.mode == control::Mode::kDampedBraking || rep.mode == control::Mode::kHoldLastValid)
+    if (rep.mode == control::Mode::kDampedBraking || rep.mode == control::Mode::kHoldLastValid ||
+        rep.mode == control::Mode::kRetreat)
       ++braking_ticks;
     if (hw.lastCommandSaturated()) ++plant_saturated_ticks;
     if (rep.active_bounds > 0) ++ticks_torque_bound;

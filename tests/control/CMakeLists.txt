@@ -15,3 +15,23 @@ lwr_add_gtest(NAME control_controller
 lwr_add_benchmark(NAME bench_controller
   SOURCES bench_controller.cpp
   LIBS lwr_firmware lwr_hal_interfaces)
+
+# Retreat at full available torque (Mode::kRetreat): portable properties, and on the host an
+# independent LP oracle (scipy linprog) on the cases the test dumps.
+lwr_add_gtest(NAME control_retreat
+  SOURCES test_retreat.cpp
+  LIBS lwr_firmware lwr_hal_interfaces
+  LABELS control
+  TIMEOUT 300)
+if(LWR_PLATFORM STREQUAL "host")
+  set(_retreat_cases ${CMAKE_CURRENT_BINARY_DIR}/retreat_lp_cases.txt)
+  add_test(NAME control_retreat_dump
+           COMMAND ${CMAKE_COMMAND} -E env LWR_RETREAT_DUMP=${_retreat_cases}
+                   $<TARGET_FILE:control_retreat>
+                   --gtest_filter=Retreat.RandomApproachingStatesRetreatWithinLimitsAndOptimal)
+  set_tests_properties(control_retreat_dump PROPERTIES FIXTURES_SETUP retreat_cases LABELS control)
+  add_test(NAME control_retreat_linprog
+           COMMAND ${LWR_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/retreat_linprog_oracle.py ${_retreat_cases})
+  set_tests_properties(control_retreat_linprog PROPERTIES FIXTURES_REQUIRED retreat_cases
+                       LABELS control TIMEOUT 300)
+endif()

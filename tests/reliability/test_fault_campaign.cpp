@@ -8,8 +8,12 @@
 //     <= 3 kg) and the baseline: plant max(S - E_lim) <= max(1e-3 J, 5 % E_lim), or the
 //     controller had flagged a fault and was braking within the 50 ms before;
 //  3. humans (incl. faster than the arm can brake): a contact has a finite contact energy
-//     in the report and the controller was braking (braking mode or energy row binding) in
-//     >= 90 % of the 100 ms before the contact.
+//     in the report (the EE's and that of the body that touches) and the controller was
+//     braking (braking mode or energy row binding) in >= 90 % of the 100 ms before the
+//     contact; and where the human is faster than the arm can brake (the controller found
+//     the energy limit unreachable with the human approaching), the arm retreated at full
+//     available torque in EVERY such tick: Mode::kRetreat, command on a torque/limit bound,
+//     retreat acceleration >= 99 % of the maximum available (campaign.cpp checkRow).
 // The controller is configured with what a user states for each fault family
 // (campaign.hpp Statement: the sensor's sigma -> obstacle_distance_margin_m = 3 sigma, the
 // rated payload 3 kg -> payload_max_kg; latency and velocity noise are bounded by
@@ -120,15 +124,40 @@ TEST(FaultCampaign, HumanContactReportsEnergyAndBraking) {
     if (r.category != c::Category::kHumanFast || !r.contact) continue;
     ++contacts;
     EXPECT_TRUE(std::isfinite(r.contact_energy_J)) << r.scenario << "/" << r.fault;
+    EXPECT_TRUE(std::isfinite(r.contact_body_energy_J)) << r.scenario << "/" << r.fault;
+    EXPECT_GE(r.contact_link, 0) << r.scenario << "/" << r.fault;
     EXPECT_GE(r.pre_contact_braking_fraction, 0.9) << r.scenario << "/" << r.fault;
     std::printf(
-        "human %s/%s: contact energy %.4g J (rel. speed %.3g m/s, arm %.3g m/s), peak "
-        "force %.4g N, braking %.0f%% of the last 100 ms, max |tau|/tau_max %.3g\n",
+        "human %s/%s: contact energy %.4g J EE (rel. speed %.3g m/s, arm %.3g m/s), %.4g J on "
+        "link_%d (rel. speed %.3g m/s, m_eq %.3g kg), peak force %.4g N, braking %.0f%% of "
+        "the last 100 ms (%.0f%% at a torque/limit bound, %.0f%% retreat), max |tau|/tau_max "
+        "%.3g\n",
         r.scenario.c_str(), r.fault.c_str(), r.contact_energy_J, r.contact_rel_speed_m_s,
-        r.contact_arm_speed_m_s, r.peak_contact_force_N, 100.0 * r.pre_contact_braking_fraction,
-        r.pre_contact_max_torque_ratio);
+        r.contact_arm_speed_m_s, r.contact_body_energy_J, r.contact_link,
+        r.contact_body_rel_speed_m_s, r.contact_body_m_eq_kg, r.peak_contact_force_N,
+        100.0 * r.pre_contact_braking_fraction, 100.0 * r.pre_contact_full_torque_fraction,
+        100.0 * r.pre_contact_retreat_fraction, r.pre_contact_max_torque_ratio);
   }
   std::printf("human runs with contact in this shard: %d\n", contacts);
+}
+
+TEST(FaultCampaign, HumanFasterThanBrakingRetreatsAtFullAvailableTorque) {
+  int faster = 0;
+  for (const auto& r : rows()) {
+    if (r.category != c::Category::kHumanFast || r.infeasible_ticks == 0) continue;
+    ++faster;
+    EXPECT_EQ(r.retreat_full_torque_ticks, r.infeasible_ticks) << r.scenario << "/" << r.fault;
+    EXPECT_GE(r.retreat_accel_min_ratio, 0.99) << r.scenario << "/" << r.fault;
+    EXPECT_TRUE(c::checkRow(r).empty()) << r.scenario << "/" << r.fault << ": " << c::checkRow(r);
+    std::printf(
+        "human faster than braking %s/%s: %ld ticks with the energy limit unreachable, %ld of "
+        "them retreating at a torque/limit bound, achieved/available retreat acceleration >= "
+        "%.4g; contact %s, EE energy %.4g J, contacting body link_%d %.4g J\n",
+        r.scenario.c_str(), r.fault.c_str(), r.infeasible_ticks, r.retreat_full_torque_ticks,
+        r.retreat_accel_min_ratio, r.contact ? "yes" : "no", r.contact_energy_J, r.contact_link,
+        r.contact_body_energy_J);
+  }
+  std::printf("human runs faster than the arm can brake in this shard: %d\n", faster);
 }
 
 int main(int argc, char** argv) {

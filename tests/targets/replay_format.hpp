@@ -80,6 +80,7 @@ void visitConfig(V& v, Cfg& c, Traj& t) {
   v(c.payload_max_kg);
   v(c.max_torque_rate_Nm_s);
   v(c.accept_tolerance);
+  v(c.retreat_when_infeasible);
   if constexpr (HasTimeScaling<std::remove_const_t<Cfg>>::value) {
     v(c.time_scaling.enabled);
     v(c.time_scaling.error_start_m);

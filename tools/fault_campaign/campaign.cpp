@@ -33,9 +33,12 @@ constexpr double kWaypointTolerance_m = 0.03;
 constexpr int kExcuseWindowTicks = 50;  // "braked and flagged" within the last 50 ms
 constexpr int kPreContactTicks = 100;   // window before the first contact (human cases)
 
+// Retreat (Mode::kRetreat) replaces damped braking in exactly the ticks where the QP failed
+// with the energy limit applying (kQpInfeasible / kQpSolutionRejected flagged): a braking
+// response, counted as such (braking ticks, criterion 2's "braked and flagged").
 bool isBraking(control::Mode m) {
   return m == control::Mode::kDampedBraking || m == control::Mode::kHoldLastValid ||
-         m == control::Mode::kNotConfigured;
+         m == control::Mode::kNotConfigured || m == control::Mode::kRetreat;
 }
 
 // Firmware-model evaluation of DESIGN eq. 2-9 with the PLANT's truth: true q, qd, true
@@ -101,6 +104,53 @@ class PlantMeter {
     o.E_lim = el.E_lim_J;
     o.ok = true;
     return o;
+  }
+
+  struct Body {
+    int link = -1;
+    double d = kNaN, m_eq = kNaN, v = kNaN, S = kNaN;
+  };
+  // Call after a successful eval() (data_ holds the true q, qd): the arm body whose
+  // collision capsule (sim::armGeometryFor) is closest to the obstacle, and the true S of
+  // its closest point C: J_C = n^T J_v(C) of THAT link, 1/m_eq = J_C M^-1 J_C^T with the
+  // plant's inertia, v = J_C qd - n^T pdot_O (DESIGN eq. 2, 3, 8). link_0 is fixed:
+  // m_eq = 0 there (C cannot move), S = 0, as eval() does for J_C ~ 0.
+  Body closestBody(const sim::ArmGeometry& g, const Vec7d& qd, const control::ObstacleGeom& obs,
+                   const Vec3<double>& obs_vel) {
+    Body best;
+    control::ClosestPoints best_cp;
+    auto consider = [&](int link, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double r) {
+      if (link < 0 || link > kDof) return;
+      const Pose<double>& X = data_.body_pose[link];
+      control::CapsuleGeom c;
+      c.a = X.p + X.R * p0;
+      c.b = X.p + X.R * p1;
+      c.radius_m = r;
+      control::ClosestPoints cp;
+      if (!ok(control::closestPoints(c, obs, Vec3<double>::UnitX(), cp))) return;
+      if (best.link < 0 || cp.d_m < best.d) {
+        best.link = link;
+        best.d = cp.d_m;
+        best_cp = cp;
+      }
+    };
+    for (const auto& c : g.capsules) consider(c.link, c.p0_m, c.p1_m, c.radius_m);
+    for (const auto& sp : g.spheres) consider(sp.link, sp.center_m, sp.center_m, sp.radius_m);
+    if (best.link < 0) return best;
+    const Pose<double>& X = data_.body_pose[best.link];
+    double v_arm = 0.0, m_eq = 0.0;
+    if (best.link > 0) {
+      Mat6x7<double> J6;
+      const Vec3<double> c_body = X.R.transpose() * (best_cp.c - X.p);
+      if (!ok(pointJacobian(model_, data_, best.link, c_body, J6))) return Body{};
+      const Row7<double> J_C = best_cp.n.transpose() * J6.topRows<3>();
+      if (!ok(equivalentMass(data_, J_C, m_eq))) m_eq = 0.0;
+      v_arm = J_C.dot(qd);
+    }
+    best.m_eq = m_eq;
+    best.v = v_arm - best_cp.n.dot(obs_vel);
+    best.S = control::signedEnergy(m_eq, best.v);
+    return best;
   }
 
  private:
@@ -496,6 +546,12 @@ RunRow runOne(const RunSpec& spec) {
   row.seed = spec.seed;
   row.cfg_distance_margin_m = cfg.obstacle_distance_margin_m;
   row.cfg_payload_max_kg = cfg.payload_max_kg;
+  // LWR_CAMPAIGN_NO_RETREAT=1: the controller's retreat switched off (damped braking when the
+  // energy limit is unreachable, the behaviour before Mode::kRetreat), for comparisons.
+  if (const char* nr = std::getenv("LWR_CAMPAIGN_NO_RETREAT")) {
+    if (std::atoi(nr) != 0) cfg.retreat_when_infeasible = false;
+  }
+  row.human_speed_m_s = fc.has_human ? fc.human.speed_m_s : 0.0;
 
   // Plant: model error applied to a copy of the URDF chain; the human replaces the sensed
   // obstacle.
@@ -551,11 +607,23 @@ RunRow runOne(const RunSpec& spec) {
   row.pre_contact_braking_fraction = kNaN;
   row.pre_contact_max_torque_ratio = kNaN;
   row.pre_contact_arm_decel_m_s2 = kNaN;
+  row.contact_body_energy_J = kNaN;
+  row.contact_body_rel_speed_m_s = kNaN;
+  row.contact_body_m_eq_kg = kNaN;
+  row.pre_contact_full_torque_fraction = kNaN;
+  row.pre_contact_retreat_fraction = kNaN;
+  row.pre_contact_retreat_accel_m_s2 = kNaN;
+  row.pre_contact_retreat_accel_max_m_s2 = kNaN;
+  row.retreat_accel_min_ratio = kNaN;
 
   struct Hist {
     bool braking_or_binding = false;
     double torque_ratio = 0.0;
     double v_arm = 0.0;
+    bool full_torque = false;  // braking/retreat mode with the command on a torque/limit bound
+    bool retreat = false;      // Mode::kRetreat
+    bool infeasible = false;   // retreat LP solved (energy limit unreachable, approaching)
+    double retreat_accel = 0.0, retreat_accel_max = 0.0;
   };
   std::vector<Hist> hist(kPreContactTicks);
   long last_braked_flagged = -1000000;
@@ -577,8 +645,13 @@ RunRow runOne(const RunSpec& spec) {
     // Truth at the start of the tick.
     const Vec7d q_true = world.q(), qd_true = world.qd();
     PlantMeter::Out pe;
+    PlantMeter::Body pb;
     if (sensed >= 0) {
-      pe = meter.eval(q_true, qd_true, trueObstacle(world, sensed), world.obstacleVelocity(sensed));
+      const control::ObstacleGeom og = trueObstacle(world, sensed);
+      pe = meter.eval(q_true, qd_true, og, world.obstacleVelocity(sensed));
+      if (pe.ok && fc.has_human) {
+        pb = meter.closestBody(wc.geometry, qd_true, og, world.obstacleVelocity(sensed));
+      }
     } else {
       control::ObstacleGeom far;
       far.p0 = far.p1 = Vec3<double>(100, 100, 100);
@@ -613,6 +686,23 @@ RunRow runOne(const RunSpec& spec) {
       h.braking_or_binding = isBraking(rep.mode) || rep.constraint_binding;
       h.torque_ratio = ratio;
       h.v_arm = pe.v_arm;
+      h.retreat = rep.mode == control::Mode::kRetreat;
+      h.full_torque = isBraking(rep.mode) && rep.limits_active > 0;
+      h.infeasible = rep.retreat_solved;
+      h.retreat_accel = rep.retreat_accel_m_s2;
+      h.retreat_accel_max = rep.retreat_accel_max_m_s2;
+      if (rep.retreat_solved) {
+        ++row.infeasible_ticks;
+        if (h.retreat && rep.limits_active > 0) ++row.retreat_full_torque_ticks;
+        // achieved / available; a non-positive maximum (no retreat possible at all) counts
+        // as full when the achieved value is at least that maximum.
+        const double mx = rep.retreat_accel_max_m_s2;
+        const double ratio_acc =
+            mx > 0.0 ? rep.retreat_accel_m_s2 / mx : (rep.retreat_accel_m_s2 >= mx ? 1.0 : 0.0);
+        row.retreat_accel_min_ratio = std::isfinite(row.retreat_accel_min_ratio)
+                                          ? std::min(row.retreat_accel_min_ratio, ratio_acc)
+                                          : ratio_acc;
+      }
     }
     backend.advance();
     if (trace != nullptr && k % trace_every == 0) {
@@ -653,16 +743,34 @@ RunRow runOne(const RunSpec& spec) {
       row.contact_energy_J = pe.S;  // true S of the state just before the contact step
       row.contact_rel_speed_m_s = pe.v;
       row.contact_arm_speed_m_s = pe.v_arm;
+      row.contact_link = pb.link;
+      row.contact_body_energy_J = pb.S;
+      row.contact_body_rel_speed_m_s = pb.v;
+      row.contact_body_m_eq_kg = pb.m_eq;
       const long n = std::min<long>(k + 1, kPreContactTicks);
-      int brk = 0;
-      double maxr = 0.0;
+      int brk = 0, full = 0, retreat = 0, infeasible = 0;
+      double maxr = 0.0, acc = 0.0, acc_max = 0.0;
       for (long j = 0; j < n; ++j) {
         const Hist& h = hist[static_cast<std::size_t>((k - j) % kPreContactTicks)];
         brk += h.braking_or_binding ? 1 : 0;
         maxr = std::max(maxr, h.torque_ratio);
+        full += h.full_torque ? 1 : 0;
+        retreat += h.retreat ? 1 : 0;
+        if (h.infeasible) {
+          ++infeasible;
+          acc += h.retreat_accel;
+          acc_max += h.retreat_accel_max;
+        }
       }
       row.pre_contact_braking_fraction = static_cast<double>(brk) / n;
       row.pre_contact_max_torque_ratio = maxr;
+      row.pre_contact_full_torque_fraction = static_cast<double>(full) / n;
+      row.pre_contact_retreat_fraction = static_cast<double>(retreat) / n;
+      row.pre_contact_infeasible_ticks = infeasible;
+      if (infeasible > 0) {
+        row.pre_contact_retreat_accel_m_s2 = acc / infeasible;
+        row.pre_contact_retreat_accel_max_m_s2 = acc_max / infeasible;
+      }
       const Hist& oldest = hist[static_cast<std::size_t>((k - n + 1) % kPreContactTicks)];
       row.pre_contact_arm_decel_m_s2 = (oldest.v_arm - pe.v_arm) / (n * dt);
     }
@@ -697,7 +805,11 @@ const char* kCsvHeader =
     "pre_contact_max_torque_ratio,pre_contact_arm_decel_m_s2,fault_flags,fault_flag_names,"
     "fault_ticks,braking_ticks,skipped_ticks,max_solver_iterations,waypoints_reached,"
     "baseline_waypoints,task_completed,wall_s,description,cfg_distance_margin_m,"
-    "cfg_payload_max_kg";
+    "cfg_payload_max_kg,human_speed_m_s,contact_link,contact_body_energy_J,"
+    "contact_body_rel_speed_m_s,contact_body_m_eq_kg,pre_contact_full_torque_fraction,"
+    "pre_contact_retreat_fraction,pre_contact_infeasible_ticks,pre_contact_retreat_accel_m_s2,"
+    "pre_contact_retreat_accel_max_m_s2,infeasible_ticks,retreat_full_torque_ticks,"
+    "retreat_accel_min_ratio";
 
 std::string flagNames(std::uint32_t flags) {
   char buf[1024];
@@ -739,7 +851,13 @@ void writeCsv(const std::vector<RunRow>& rows, const std::string& path) {
        << r.skipped_ticks << ',' << r.max_solver_iterations << ',' << r.waypoints_reached << ','
        << r.baseline_waypoints << ',' << (r.task_completed ? 1 : 0) << ',' << num(r.wall_s) << ",\""
        << r.description << "\"," << num(r.cfg_distance_margin_m) << ',' << num(r.cfg_payload_max_kg)
-       << "\n";
+       << ',' << num(r.human_speed_m_s) << ',' << r.contact_link << ','
+       << num(r.contact_body_energy_J) << ',' << num(r.contact_body_rel_speed_m_s) << ','
+       << num(r.contact_body_m_eq_kg) << ',' << num(r.pre_contact_full_torque_fraction) << ','
+       << num(r.pre_contact_retreat_fraction) << ',' << r.pre_contact_infeasible_ticks << ','
+       << num(r.pre_contact_retreat_accel_m_s2) << ',' << num(r.pre_contact_retreat_accel_max_m_s2)
+       << ',' << r.infeasible_ticks << ',' << r.retreat_full_torque_ticks << ','
+       << num(r.retreat_accel_min_ratio) << "\n";
   }
 }
 
@@ -804,6 +922,23 @@ std::vector<RunRow> readCsv(const std::string& path) {
       r.cfg_distance_margin_m = d(33);
       r.cfg_payload_max_kg = d(34);
     }
+    if (c.size() >= 45) {
+      r.human_speed_m_s = d(35);
+      r.contact_link = std::stoi(c[36]);
+      r.contact_body_energy_J = d(37);
+      r.contact_body_rel_speed_m_s = d(38);
+      r.contact_body_m_eq_kg = d(39);
+      r.pre_contact_full_torque_fraction = d(40);
+      r.pre_contact_retreat_fraction = d(41);
+      r.pre_contact_infeasible_ticks = std::stol(c[42]);
+      r.pre_contact_retreat_accel_m_s2 = d(43);
+      r.pre_contact_retreat_accel_max_m_s2 = d(44);
+    }
+    if (c.size() >= 48) {
+      r.infeasible_ticks = std::stol(c[45]);
+      r.retreat_full_torque_ticks = std::stol(c[46]);
+      r.retreat_accel_min_ratio = d(47);
+    }
     rows.push_back(r);
   }
   return rows;
@@ -823,6 +958,28 @@ std::string checkRow(const RunRow& r) {
   }
   if (r.category == Category::kHumanFast && r.contact) {
     if (!std::isfinite(r.contact_energy_J)) return "human contact without a contact energy";
+    if (!std::isfinite(r.contact_body_energy_J) || r.contact_link < 0)
+      return "human contact without the contacting body's energy";
+  }
+  // Criterion 3, human faster than the arm can brake (the energy limit unreachable with the
+  // human approaching, StepReport::retreat_solved): in EVERY such tick the arm retreats at
+  // full available torque: Mode::kRetreat with the command on a torque/limit bound, and
+  // its retreat acceleration >= 99 % of the maximum available (the retreat LP's optimum).
+  if (r.category == Category::kHumanFast && r.infeasible_ticks > 0) {
+    if (r.retreat_full_torque_ticks < r.infeasible_ticks) {
+      std::snprintf(b, sizeof b,
+                    "human faster than braking: %ld of %ld unreachable-limit ticks not retreating "
+                    "at a torque/limit bound",
+                    r.infeasible_ticks - r.retreat_full_torque_ticks, r.infeasible_ticks);
+      return b;
+    }
+    if (!(r.retreat_accel_min_ratio >= 0.99)) {
+      std::snprintf(b, sizeof b,
+                    "human faster than braking: retreat acceleration down to %.3g of the "
+                    "maximum available",
+                    r.retreat_accel_min_ratio);
+      return b;
+    }
   }
   return "";
 }
@@ -858,8 +1015,9 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
         "a tick where the controller flagged a fault and braked (<= 0 passes).\n\n";
   os << "| scenario | fault | cat | max viol J | E_lim J | excess J | min d m | contact E J | "
         "F peak N | pre-contact brake | pre-contact tau ratio | flags | brake ticks | wp | task | "
-        "told: margin m / payload kg | check |\n";
-  os << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "told: margin m / payload kg | contact body E J (link) | retreat: unreachable / "
+        "full-torque ticks, min accel ratio | check |\n";
+  os << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     const std::string chk = checkRow(r);
     os << "| " << r.scenario << " | " << r.fault << " | " << toString(r.category) << " | "
@@ -872,7 +1030,14 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
        << flagNames(r.fault_flags) << " | " << r.braking_ticks << " | " << r.waypoints_reached
        << "/" << r.baseline_waypoints << " | " << (r.task_completed ? "yes" : "no") << " | "
        << num(r.cfg_distance_margin_m) << " / " << num(r.cfg_payload_max_kg) << " | "
-       << (chk.empty() ? "pass" : chk) << " |\n";
+       << (r.contact ? num(r.contact_body_energy_J) + " (" + std::to_string(r.contact_link) + ")"
+                     : std::string("-"))
+       << " | "
+       << (r.infeasible_ticks > 0 ? std::to_string(r.infeasible_ticks) + " / " +
+                                        std::to_string(r.retreat_full_torque_ticks) + ", " +
+                                        num(r.retreat_accel_min_ratio)
+                                  : std::string("-"))
+       << " | " << (chk.empty() ? "pass" : chk) << " |\n";
   }
 }
 

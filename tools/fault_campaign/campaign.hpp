@@ -82,6 +82,37 @@ struct RunRow {
   double pre_contact_braking_fraction = 0.0;  // ticks in a braking mode or energy-binding
   double pre_contact_max_torque_ratio = 0.0;  // max_i |tau_i| / tau_max_i
   double pre_contact_arm_decel_m_s2 = 0.0;    // mean deceleration of the arm along n
+  // Human runs: the body that actually touches (the arm body whose collision capsule is
+  // closest to the human in the state just before the contact step: 0 = link_0 .. 7 =
+  // link_7 incl. the EE capsule) and the true S of its closest point C (DESIGN eq. 2, 3, 8
+  // with that link's point Jacobian and the plant's inertia): contact_energy_J above is the
+  // EE capsule's (what the controller watches), these are the contacting body's.
+  double human_speed_m_s = 0.0;  // 0 for non-human runs
+  int contact_link = -1;
+  double contact_body_energy_J = 0.0;
+  double contact_body_rel_speed_m_s = 0.0;
+  double contact_body_m_eq_kg = 0.0;
+  // "Braking at full available torque" over the 100 ms before the first contact:
+  //  full_torque_fraction: ticks in a braking/retreat mode whose command is on the
+  //    boundary of the torque box / joint-limit rows (StepReport::limits_active > 0);
+  //  retreat_fraction: ticks in Mode::kRetreat;
+  //  infeasible_ticks: ticks where the controller found the energy limit unreachable with
+  //    the obstacle approaching and solved the retreat LP (StepReport::retreat_solved);
+  //  retreat_accel / retreat_accel_max: mean over those ticks of -n^T a_C at the applied
+  //    torque and at the LP optimum (the maximum available), m/s^2 (controller model).
+  double pre_contact_full_torque_fraction = 0.0;
+  double pre_contact_retreat_fraction = 0.0;
+  long pre_contact_infeasible_ticks = 0;
+  double pre_contact_retreat_accel_m_s2 = 0.0;
+  double pre_contact_retreat_accel_max_m_s2 = 0.0;
+  // The same over the WHOLE run (contact or not): ticks where the energy limit was
+  // unreachable with the human approaching (the human faster than the arm can brake, as
+  // the controller sees it: StepReport::retreat_solved), of those the ticks in
+  // Mode::kRetreat with the command on a torque/limit bound, and the smallest ratio
+  // achieved / maximum available retreat acceleration (1 = full available torque).
+  long infeasible_ticks = 0;
+  long retreat_full_torque_ticks = 0;
+  double retreat_accel_min_ratio = 0.0;  // NaN when infeasible_ticks = 0
   // Controller.
   std::uint32_t fault_flags = 0;  // OR over the run
   long fault_ticks = 0, braking_ticks = 0, skipped_ticks = 0;

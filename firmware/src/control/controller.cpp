@@ -141,26 +141,71 @@ void Controller::brakingTorque(const Vec7<double>& g, const Mat7<double>& M, con
   tau = gc + s * damp;
 }
 
-bool Controller::pointSatisfiesConstraints(const Vec7<double>& x) const {
+bool Controller::pointSatisfiesConstraints(const QpProblem& p, const Vec7<double>& x) const {
   if (!x.allFinite()) return false;
   const double rel = cfg_.accept_tolerance;
   for (int i = 0; i < kQpVars; ++i) {
-    if (x(i) < problem_.lb(i) - tolFor(problem_.lb(i), rel)) return false;
-    if (x(i) > problem_.ub(i) + tolFor(problem_.ub(i), rel)) return false;
+    if (x(i) < p.lb(i) - tolFor(p.lb(i), rel)) return false;
+    if (x(i) > p.ub(i) + tolFor(p.ub(i), rel)) return false;
   }
-  const Eigen::Matrix<double, kQpRows, 1> Ax = problem_.A * x;
+  const Eigen::Matrix<double, kQpRows, 1> Ax = p.A * x;
   for (int r = 0; r < kQpRows; ++r) {
-    if (std::isfinite(problem_.lbA(r)) && Ax(r) < problem_.lbA(r) - tolFor(problem_.lbA(r), rel))
-      return false;
-    if (std::isfinite(problem_.ubA(r)) && Ax(r) > problem_.ubA(r) + tolFor(problem_.ubA(r), rel))
-      return false;
+    if (std::isfinite(p.lbA(r)) && Ax(r) < p.lbA(r) - tolFor(p.lbA(r), rel)) return false;
+    if (std::isfinite(p.ubA(r)) && Ax(r) > p.ubA(r) + tolFor(p.ubA(r), rel)) return false;
   }
   for (int c = 0; c < kQpCones; ++c) {
-    const qp::Cone<kQpVars, kQpConeDim>& k = problem_.cones[c];
+    const qp::Cone<kQpVars, kQpConeDim>& k = p.cones[c];
     if (!k.enabled) continue;
     const double rhs = k.c.dot(x) + k.d;
     if ((k.F * x + k.g).norm() > rhs + tolFor(rhs, rel)) return false;
   }
+  return true;
+}
+
+// Retreat (Mode::kRetreat, docs/controller.md "Retreat"). The retreat acceleration of C
+// along -n is -n^T a_C = -(a (tau - b) + n^T Jdot_v qd) with a = J_C M^-1 (eq. 13, 14), so
+// maximising it over the torque box and the joint-limit rows (eq. 12, 13 + braking) is
+// the LP  min a tau  s.t. the same bounds and rows 0..6 as the tracking QP. It is solved
+// as the strictly convex QP  min 1/2 |tau - tau_ref|^2 + w a tau  with the project's
+// solver: the projection of tau_ref - w a^T onto the feasible polytope. Its LP value is
+// within |tau_LP - tau_ref|^2 / (2 w) of the LP optimum (compare the QP objective at
+// tau_QP and tau_LP); with w |a| = kRetreatWeight |tau_max| and both points in the box
+// that is <= 2 |tau_max| |a| / kRetreatWeight: 1e-4 of the LP's range 2 |tau_max| |a|
+// (tests/control/test_retreat.cpp checks it against scipy's linprog). A larger weight
+// would push the unconstrained minimiser (|.| ~ kRetreatWeight |tau_max|) to where its
+// rounding reaches the solver's feasibility tolerance (1e-9). tau_ref (damped braking) only
+// breaks ties along directions the LP does not care about (joints with a_i ~ 0).
+bool Controller::solveRetreat(const Row7<double>& a, const Vec7<double>& tau_ref,
+                              StepReport& report) {
+  constexpr double kRetreatWeight = 1e4;
+  // An active-set step per working-set change; a vertex of 7 variables needs ~7 adds plus
+  // a few exchanges. Bounded well below the compile-time bound: this second solve runs
+  // only in ticks where the first one failed (its cost adds to that tick's budget).
+  constexpr int kRetreatMaxIterations = 6 * kQpVars;
+  const double a_norm = a.norm();
+  const double tau_norm = cfg_.limits.tau_max_Nm.norm();
+  // J_C ~ 0 (C cannot move along n, or m_eq = 1e9 fallback): nothing to retreat with.
+  if (!(a_norm > 1e-9) || !finite(a_norm) || !tau_ref.allFinite()) return false;
+  QpProblem& p = retreat_problem_;
+  p.lb = problem_.lb;
+  p.ub = problem_.ub;
+  p.A = problem_.A;
+  p.lbA = problem_.lbA;
+  p.ubA = problem_.ubA;
+  p.A.row(kQpEnergyRow).setZero();  // the energy row / cone is what cannot be met
+  p.lbA(kQpEnergyRow) = -qp::kInf;
+  p.ubA(kQpEnergyRow) = qp::kInf;
+  p.cones[0] = qp::Cone<kQpVars, kQpConeDim>{};
+  p.H.setIdentity();
+  const double w = kRetreatWeight * tau_norm / a_norm;
+  p.f = w * a.transpose() - tau_ref;
+  qp::Settings st = settings_;
+  st.warm_start = false;  // a different objective every tick: no useful working set
+  st.max_iterations = kRetreatMaxIterations;
+  const qp::SolveStatus rs = qp::solve(p, retreat_workspace_, retreat_solution_, st);
+  report.retreat_iterations = retreat_solution_.iterations;
+  if (!(rs == qp::SolveStatus::kOptimal || rs == qp::SolveStatus::kIterationLimit)) return false;
+  if (!pointSatisfiesConstraints(p, retreat_solution_.x)) return false;
   return true;
 }
 
@@ -529,12 +574,33 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
   Mode mode = Mode::kDampedBraking;
   const bool point_ok =
       (qs == qp::SolveStatus::kOptimal || qs == qp::SolveStatus::kIterationLimit) &&
-      pointSatisfiesConstraints(solution_.x);
+      pointSatisfiesConstraints(problem_, solution_.x);
   if (point_ok) {
     tau = solution_.x.cwiseMax(problem_.lb).cwiseMin(problem_.ub);
     mode = qs == qp::SolveStatus::kOptimal ? Mode::kTracking : Mode::kTrackingBestPoint;
   } else if (qs == qp::SolveStatus::kOptimal || qs == qp::SolveStatus::kIterationLimit) {
     faults |= kQpSolutionRejected;
+  }
+
+  // ---- 7b. Retreat (docs/controller.md "Retreat"): the energy limit cannot be met and the
+  // obstacle itself approaches along n (v_obs_n < 0, eq. 3) or d < d_safe (zone 2, eq. 6):
+  // damped braking brings the arm to rest, but a faster human still hits it; moving C away
+  // along -n at full available torque lowers the relative speed at contact (eq. 3, 8).
+  // The retreat QP is solved whenever this holds, so the report shows the maximum
+  // available retreat acceleration even when the switch is off (command unchanged then).
+  const bool qp_failed = !point_ok && qs != qp::SolveStatus::kInvalidInput;
+  if (qp_failed && geometry_ok && report.constraint_applies &&
+      (v_obs_n < 0.0 || report.energy_zone == 2)) {
+    const Row7<double> a_row = J_C * Minv_;
+    if (solveRetreat(a_row, tau_brake, report)) {
+      const Vec7<double>& x = retreat_solution_.x;
+      report.retreat_solved = true;
+      report.retreat_accel_max_m_s2 = -(a_row.dot(x - data_.b) + jdot_qd_n);
+      if (cfg_.retreat_when_infeasible) {
+        tau = x.cwiseMax(problem_.lb).cwiseMin(problem_.ub);
+        mode = Mode::kRetreat;
+      }
+    }
   }
 
   // ---- 8. Report at the applied torque (before the final clamp, which is a no-op
@@ -546,6 +612,7 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
         std::fabs(tau(i) - problem_.ub(i)) <= tolFor(problem_.ub(i), rel))
       ++report.active_bounds;
   }
+  report.limits_active = report.active_bounds;
   for (int r = 0; r < kQpRows; ++r) {
     const bool act =
         (std::isfinite(problem_.lbA(r)) &&
@@ -554,6 +621,7 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
     if (act) {
       ++report.active_rows;
       if (r == kQpEnergyRow) report.constraint_binding = true;
+      if (r < kDof) ++report.limits_active;
     }
   }
   if (problem_.cones[0].enabled) {
@@ -566,6 +634,7 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
     }
   }
   if (geometry_ok) {
+    report.retreat_accel_m_s2 = -((J_C * Minv_).dot(tau - data_.b) + jdot_qd_n);
     report.predicted_v_m_s =
         predictedApproachVelocity(J_C, Minv_, qd, data_.b, v_obs_n, tau, dt, jdot_qd_n);
     report.predicted_S_J = signedEnergy(m_eq, report.predicted_v_m_s);

@@ -70,6 +70,16 @@ struct StepReport {
   double predicted_energy_J = 0.0;    // energy of the active variant at the applied torque
   double arm_kinetic_energy_J = 0.0;  // 1/2 qd^T M qd at the current state
 
+  // Retreat (Mode::kRetreat, docs/controller.md "Retreat"). a_C = J_v qdd + Jdot_v qd is
+  // the predicted acceleration of C (eq. 13, 14); -n^T a_C > 0 moves C away from O.
+  double retreat_accel_m_s2 = 0.0;      // -n^T a_C at the applied torque (geometry known)
+  bool retreat_solved = false;          // the retreat QP was solved and its point accepted
+  double retreat_accel_max_m_s2 = 0.0;  // -n^T a_C at the retreat point (max available)
+  int retreat_iterations = 0;           // active-set steps of the retreat solve
+  // Torque bounds + joint-limit rows (0..6) active at the applied torque: > 0 means the
+  // command is on the boundary of the torque/limit set ("full available torque").
+  int limits_active = 0;
+
   // QP.
   qp::SolveStatus solver_status = qp::SolveStatus::kInvalidInput;
   bool qp_solved = false;  // the QP was assembled and the solver called this tick
@@ -137,7 +147,10 @@ class Controller {
  private:
   void brakingTorque(const Vec7<double>& g, const Mat7<double>& M, const Vec7<double>& qd,
                      Vec7<double>& tau) const;
-  bool pointSatisfiesConstraints(const Vec7<double>& x) const;
+  bool pointSatisfiesConstraints(const QpProblem& p, const Vec7<double>& x) const;
+  // Retreat QP (docs/controller.md "Retreat"): a = J_C M^-1 (1x7), tau_ref = the damped
+  // braking torque (tie-break). On success retreat_solution_.x is the retreat torque.
+  bool solveRetreat(const Row7<double>& a, const Vec7<double>& tau_ref, StepReport& report);
   void finish(const Vec7<double>& tau_in, Mode mode, std::uint32_t faults, double now_s,
               hal::TorqueCommandMsg& command, StepReport& report);
 
@@ -156,6 +169,11 @@ class Controller {
   QpSolution solution_{};
   QpWorkspace workspace_{};
   qp::Settings settings_{};
+  // Retreat QP: own storage, so the tracking QP (lastProblem(), its warm start) is the
+  // same whether or not a retreat is computed.
+  QpProblem retreat_problem_{};
+  QpSolution retreat_solution_{};
+  QpWorkspace retreat_workspace_{};
 
   // Per-tick model products.
   Mat7<double> Linv_ = Mat7<double>::Identity();

@@ -60,6 +60,12 @@ struct ControllerConfig {
   double max_plausible_obstacle_speed_m_s = 5.0;  // |pdot_O| above: kObstacleInvalid
   bool credit_receding_obstacle = false;          // false: n^T pdot_O clamped to <= 0 in v (eq. 3)
   double payload_max_kg = 0.0;  // added to m_eq (point mass at C, Woodbury: exact)
+  // Energy row infeasible (or the solver point rejected) while the obstacle approaches
+  // along n or d < d_safe: retreat at full available torque (Mode::kRetreat, maximise
+  // -n^T a_C within the torque box and joint-limit rows) instead of damped braking.
+  // Damped braking only removes the arm's energy; it cannot reduce the relative speed of
+  // a human that is faster than the arm can brake (docs/reliability.md, human runs).
+  bool retreat_when_infeasible = true;
 
   // Command checks.
   double max_torque_rate_Nm_s = 0.0;  // |dtau/dt| limit, 0 = off

@@ -113,6 +113,13 @@ enum class Mode : std::uint8_t {
   kDampedBraking,      // fallback: tau = g(q) - D qd, clipped (model at the measured q)
   kHoldLastValid,      // joint state unusable: braking computed at the last valid state
   kNotConfigured,      // configure() not called or failed: zero-velocity braking at last q
+  // Energy row infeasible (or the solver point rejected) while the obstacle approaches
+  // along n or d is in zone 2 (DESIGN eq. 4-6): the contact cannot be avoided within the
+  // limit, so the arm retreats at full available torque, tau = argmax -n^T a_C over the
+  // torque box and the joint-limit rows (eq. 12, 13 + braking), the energy row dropped
+  // (ControllerConfig::retreat_when_infeasible; docs/controller.md "Retreat").
+  // Appended last: the numeric values of the other modes (status_word) are unchanged.
+  kRetreat,
 };
 
 constexpr const char* toString(Mode m) {
@@ -127,6 +134,8 @@ constexpr const char* toString(Mode m) {
       return "hold_last_valid";
     case Mode::kNotConfigured:
       return "not_configured";
+    case Mode::kRetreat:
+      return "retreat";
   }
   return "unknown";
 }
