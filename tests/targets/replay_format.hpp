@@ -78,6 +78,13 @@ void visitConfig(V& v, Cfg& c, Traj& t) {
   v(c.max_plausible_obstacle_speed_m_s);
   v(c.credit_receding_obstacle);
   v(c.payload_max_kg);
+  v(c.payload_estimator.enabled);
+  v(c.payload_estimator.com_m);
+  v(c.payload_estimator.time_constant_s);
+  v(c.payload_estimator.max_rate_kg_s);
+  v(c.payload_estimator.freeze_distance_m);
+  v(c.payload_estimator.min_excitation_Nm_kg);
+  v(c.payload_estimator.add_inertia);
   v(c.max_torque_rate_Nm_s);
   v(c.accept_tolerance);
   if constexpr (HasTimeScaling<std::remove_const_t<Cfg>>::value) {

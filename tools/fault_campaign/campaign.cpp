@@ -244,9 +244,11 @@ CaseList sensorAndPlantCases() {
     std::snprintf(n, sizeof n, "payload_%gkg", m);
     Statement st;
     st.payload_max_kg = 3.0;  // the rated maximum (issue 7: payload 0-3 kg), not the actual mass
+    st.payload_estimation = true;  // mounting point stated, mass estimated online
+    st.payload_com_m = c.plant.payload_com_m;
     L.add(n, B, c,
           "unknown payload on link_7 (5 cm from the flange), plant only; controller told the "
-          "rated maximum 3 kg",
+          "rated maximum 3 kg and the mounting point, estimates the mass",
           1, st);
   }
   // ---- other faults (reported; command checks apply)
@@ -468,6 +470,11 @@ bool applyStatement(const Statement& s, control::ControllerConfig& cfg) {
   cfg.obstacle_distance_margin_m =
       std::max(cfg.obstacle_distance_margin_m, kDistanceMarginPerSigma * s.position_sigma_m);
   cfg.payload_max_kg = std::max(cfg.payload_max_kg, s.payload_max_kg);
+  if (s.payload_estimation) {
+    if (!s.payload_com_m.allFinite()) return false;
+    cfg.payload_estimator.enabled = true;
+    cfg.payload_estimator.com_m = s.payload_com_m;
+  }
   return true;
 }
 
@@ -496,6 +503,7 @@ RunRow runOne(const RunSpec& spec) {
   row.seed = spec.seed;
   row.cfg_distance_margin_m = cfg.obstacle_distance_margin_m;
   row.cfg_payload_max_kg = cfg.payload_max_kg;
+  row.cfg_payload_estimation = cfg.payload_estimator.enabled;
 
   // Plant: model error applied to a copy of the URDF chain; the human replaces the sensed
   // obstacle.
@@ -603,6 +611,7 @@ RunRow runOne(const RunSpec& spec) {
       row.max_command_torque_ratio = std::max(row.max_command_torque_ratio, ratio);
       row.fault_flags |= rep.faults;
       if (rep.faults != 0) ++row.fault_ticks;
+      row.payload_estimate_end_kg = rep.payload_estimate_kg;
       if (isBraking(rep.mode)) ++row.braking_ticks;
       if ((rep.faults & ~static_cast<std::uint32_t>(control::kCommandClamped)) != 0u &&
           isBraking(rep.mode)) {
@@ -618,10 +627,11 @@ RunRow runOne(const RunSpec& spec) {
     if (trace != nullptr && k % trace_every == 0) {
       std::fprintf(trace,
                    "%.3f d %.4f S %.5f Elim %.5f v %.4f m_eq %.3f | ctrl d %.4f S %.5f Elim %.5f "
-                   "v %.4f m_eq %.3f mode %d faults %x bind %d\n",
+                   "v %.4f m_eq %.3f mode %d faults %x bind %d m_hat %.3f%s\n",
                    t, pe.d, pe.S, pe.E_lim, pe.v, pe.m_eq, rep.d_m, rep.S_J, rep.E_lim_J, rep.v_m_s,
                    rep.m_eq_kg, static_cast<int>(rep.mode), rep.faults,
-                   rep.constraint_binding ? 1 : 0);
+                   rep.constraint_binding ? 1 : 0, rep.payload_estimate_kg,
+                   rep.payload_estimate_frozen ? " frozen" : "");
     }
 
     // ---- figures on the plant
@@ -697,7 +707,7 @@ const char* kCsvHeader =
     "pre_contact_max_torque_ratio,pre_contact_arm_decel_m_s2,fault_flags,fault_flag_names,"
     "fault_ticks,braking_ticks,skipped_ticks,max_solver_iterations,waypoints_reached,"
     "baseline_waypoints,task_completed,wall_s,description,cfg_distance_margin_m,"
-    "cfg_payload_max_kg";
+    "cfg_payload_max_kg,cfg_payload_estimation,payload_estimate_end_kg";
 
 std::string flagNames(std::uint32_t flags) {
   char buf[1024];
@@ -739,6 +749,7 @@ void writeCsv(const std::vector<RunRow>& rows, const std::string& path) {
        << r.skipped_ticks << ',' << r.max_solver_iterations << ',' << r.waypoints_reached << ','
        << r.baseline_waypoints << ',' << (r.task_completed ? 1 : 0) << ',' << num(r.wall_s) << ",\""
        << r.description << "\"," << num(r.cfg_distance_margin_m) << ',' << num(r.cfg_payload_max_kg)
+       << ',' << (r.cfg_payload_estimation ? 1 : 0) << ',' << num(r.payload_estimate_end_kg)
        << "\n";
   }
 }
@@ -804,6 +815,10 @@ std::vector<RunRow> readCsv(const std::string& path) {
       r.cfg_distance_margin_m = d(33);
       r.cfg_payload_max_kg = d(34);
     }
+    if (c.size() >= 37) {
+      r.cfg_payload_estimation = c[35] == "1";
+      r.payload_estimate_end_kg = d(36);
+    }
     rows.push_back(r);
   }
   return rows;
@@ -858,7 +873,7 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
         "a tick where the controller flagged a fault and braked (<= 0 passes).\n\n";
   os << "| scenario | fault | cat | max viol J | E_lim J | excess J | min d m | contact E J | "
         "F peak N | pre-contact brake | pre-contact tau ratio | flags | brake ticks | wp | task | "
-        "told: margin m / payload kg | check |\n";
+        "told: margin m / payload kg (est.: m_hat at the end) | check |\n";
   os << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     const std::string chk = checkRow(r);
@@ -871,7 +886,9 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
        << (r.contact ? num(r.pre_contact_max_torque_ratio) : std::string("-")) << " | "
        << flagNames(r.fault_flags) << " | " << r.braking_ticks << " | " << r.waypoints_reached
        << "/" << r.baseline_waypoints << " | " << (r.task_completed ? "yes" : "no") << " | "
-       << num(r.cfg_distance_margin_m) << " / " << num(r.cfg_payload_max_kg) << " | "
+       << num(r.cfg_distance_margin_m) << " / " << num(r.cfg_payload_max_kg)
+       << (r.cfg_payload_estimation ? " (est.: " + num(r.payload_estimate_end_kg) + ")" : "")
+       << " | "
        << (chk.empty() ? "pass" : chk) << " |\n";
   }
 }

@@ -31,6 +31,10 @@ struct Statement {
   double position_sigma_m = 0.0;    // obstacle position noise, stated sigma per axis
   double velocity_sigma_m_s = 0.0;  // obstacle velocity noise, stated sigma per axis
   double payload_max_kg = 0.0;      // rated maximum payload at the tool
+  // The payload's mounting point is known (its COM, link_7 frame), its mass is not: the
+  // controller estimates it online in [0, payload_max_kg] (payload_estimator.hpp).
+  bool payload_estimation = false;
+  Eigen::Vector3d payload_com_m = Eigen::Vector3d::Zero();
 };
 
 // Distance margin per stated sigma: the distance error of an isotropic per-axis Gaussian
@@ -94,6 +98,8 @@ struct RunRow {
   // What the controller was told (Statement -> ControllerConfig).
   double cfg_distance_margin_m = 0.0;
   double cfg_payload_max_kg = 0.0;
+  bool cfg_payload_estimation = false;
+  double payload_estimate_end_kg = 0.0;  // the controller's m_hat at the last tick
 };
 
 // The matrix: scenarios C (pass-by), D (contact), E (stop at d_safe) of scenarios/, each

@@ -48,6 +48,7 @@ bool validConfig(const ControllerConfig& c) {
   if (!(finite(c.max_plausible_obstacle_speed_m_s) && c.max_plausible_obstacle_speed_m_s > 0.0))
     return false;
   if (!(finite(c.payload_max_kg) && c.payload_max_kg >= 0.0)) return false;
+  if (c.payload_estimator.enabled && !valid(c.payload_estimator)) return false;
   if (!(finite(c.max_torque_rate_Nm_s) && c.max_torque_rate_Nm_s >= 0.0)) return false;
   if (!(finite(c.accept_tolerance) && c.accept_tolerance > 0.0 && c.accept_tolerance < 1.0))
     return false;
@@ -113,6 +114,8 @@ void Controller::reset() {
   have_last_tau_ = false;
   have_obstacle_ = false;
   last_n_ = Vec3<double>::UnitX();
+  resetPayloadEstimator(payload_);
+  payload_freeze_next_ = true;
   phase_.reset(0.0);
   phase_updated_at_s_ = 0.0;
   rate_target_ = 1.0;
@@ -201,6 +204,20 @@ void Controller::finish(const Vec7<double>& tau_in, Mode mode, std::uint32_t fau
   report.mode = mode;
   report.faults = faults;
   report.tau_Nm = tau;
+  // Payload estimator freeze rule for the NEXT tick (its residual covers the torque written
+  // now): no learning while the obstacle is (conservatively) near the tool -- a contact
+  // force would be read as payload -- nor after a tick whose state or model was not
+  // trusted. The distance is the one used by the energy constraint (margins, age).
+  // Without a known obstacle the rule can only freeze if the constraint is on.
+  constexpr std::uint32_t kUntrusted = kJointStateInvalid | kJointStateNonFinite |
+                                       kJointStateOutOfRange | kJointStateTimeout |
+                                       kTimestampNotAdvancing | kModelFailure |
+                                       kObstacleInsideRobot | kCommandNonFinite;
+  const bool energy_on = cfg_.energy.variant != EnergyVariant::kNone;
+  const bool near = report.obstacle_known
+                        ? !(report.d_m >= cfg_.payload_estimator.freeze_distance_m)
+                        : energy_on;
+  payload_freeze_next_ = (faults & kUntrusted) != 0U || near || mode == Mode::kNotConfigured;
 }
 
 void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs, double now_s,
@@ -280,8 +297,49 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
     finish(tau, Mode::kHoldLastValid, faults, now_s, command, report);
     return;
   }
+  // Payload estimation (payload_estimator.hpp): learn from the residual of the NOMINAL
+  // model over the last tick, then add m_hat to g, b (and M) so that gravity compensation
+  // (tau_ref, braking), the task cost and every one-step prediction (eq. 13, 14) see it.
+  payload_mass_in_M_kg_ = 0.0;
+  if (cfg_.payload_estimator.enabled) {
+    const PayloadEstimatorParams& pe = cfg_.payload_estimator;
+    Mat3x7<double> J_p;
+    Vec3<double> jdqd_p;
+    if (!ok(payloadPointTerms(model_, data_, pe.com_m, qd, J_p, jdqd_p))) {
+      faults |= kModelFailure;
+      Vec7<double> tau = Vec7<double>::Zero();
+      if (have_valid_state_) brakingTorque(last_g_, last_M_, last_qd_, tau);
+      finish(tau, Mode::kHoldLastValid, faults, now_s, command, report);
+      return;
+    }
+    // One tick exactly between the two samples (a missed or rejected tick: no sample).
+    const double dt_meas = js.stamp_s - last_valid_stamp_s_;
+    bool sampled_ok = false;
+    if (have_valid_state_ && have_last_tau_ && dt_meas > 0.5 * dt && dt_meas < 1.5 * dt) {
+      Vec7<double> r, y;
+      if (ok(payloadResidual(data_.M, data_.b, J_p, jdqd_p, model_.gravity_m_s2, qd, last_qd_,
+                             last_tau_, dt_meas, r, y)) &&
+          ok(updatePayloadEstimate(pe, cfg_.payload_max_kg, dt_meas, r, y,
+                                   payload_freeze_next_ || out_of_range,
+                                   payload_))) {
+        sampled_ok = !payload_.frozen;
+      }
+    }
+    report.payload_estimate_frozen = !sampled_ok;
+    report.payload_estimate_kg = payload_.m_hat_kg;
+    addPayloadToModel(payload_.m_hat_kg, J_p, jdqd_p, model_.gravity_m_s2, pe.add_inertia, data_);
+    if (pe.add_inertia) payload_mass_in_M_kg_ = payload_.m_hat_kg;
+    if (pe.add_inertia && !ok(choleskyFactor(data_))) {
+      faults |= kModelFailure;
+      Vec7<double> tau = Vec7<double>::Zero();
+      if (have_valid_state_) brakingTorque(last_g_, last_M_, last_qd_, tau);
+      finish(tau, Mode::kHoldLastValid, faults, now_s, command, report);
+      return;
+    }
+  }
   have_valid_state_ = true;
   last_valid_s_ = now_s;
+  last_valid_stamp_s_ = js.stamp_s;
   last_q_ = q;
   last_qd_ = qd;
   last_g_ = data_.g;
@@ -468,8 +526,11 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
           m_eq = 1e9;
         }
         // Unknown payload up to payload_max_kg at the tool: for a point mass m at C,
-        // M' = M + m J_C^T J_C gives 1/m_eq' = 1/(m_eq + m) exactly (Woodbury).
-        m_eq += cfg_.payload_max_kg;
+        // M' = M + m J_C^T J_C gives 1/m_eq' = 1/(m_eq + m) exactly (Woodbury). When the
+        // estimate m_hat is already in M (payload estimation, add_inertia), only the rest
+        // of the rated range, payload_max_kg - m_hat, is unknown (m_hat >= m_true only
+        // makes M, hence m_eq, larger: conservative).
+        m_eq += cfg_.payload_max_kg - payload_mass_in_M_kg_;
         report.m_eq_kg = m_eq;
         report.v_m_s = approachVelocity(J_C, qd, v_obs_n);
         report.S_J = signedEnergy(m_eq, report.v_m_s);

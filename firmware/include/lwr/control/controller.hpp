@@ -16,6 +16,7 @@
 #include "lwr/control/energy_constraint.hpp"
 #include "lwr/control/fault_flags.hpp"
 #include "lwr/control/obstacle_geometry.hpp"
+#include "lwr/control/payload_estimator.hpp"
 #include "lwr/control/time_scaling.hpp"
 #include "lwr/control/trajectory.hpp"
 #include "lwr/hal/messages.hpp"
@@ -69,6 +70,10 @@ struct StepReport {
   double predicted_S_J = 0.0;         // S+ = 1/2 sign(v+) m_eq v+^2 at the applied torque
   double predicted_energy_J = 0.0;    // energy of the active variant at the applied torque
   double arm_kinetic_energy_J = 0.0;  // 1/2 qd^T M qd at the current state
+
+  // Payload estimation (payload_estimator.hpp; 0 / false when off).
+  double payload_estimate_kg = 0.0;      // m_hat added to the model this tick
+  bool payload_estimate_frozen = false;  // not learning this tick (freeze rule or no sample)
 
   // QP.
   qp::SolveStatus solver_status = qp::SolveStatus::kInvalidInput;
@@ -181,6 +186,12 @@ class Controller {
   ObstacleGeom obstacle_{};
   Vec3<double> obstacle_velocity_ = Vec3<double>::Zero();
   Vec3<double> last_n_ = Vec3<double>::UnitX();
+  // Payload estimation: state, the joint stamp of the last valid state (the residual
+  // needs qd over exactly one tick) and the freeze decision of the last tick.
+  PayloadEstimatorState payload_{};
+  double last_valid_stamp_s_ = 0.0;
+  bool payload_freeze_next_ = true;
+  double payload_mass_in_M_kg_ = 0.0;  // m_hat added to this tick's M (m_eq bound, step 5)
 };
 
 }  // namespace lwr::control

@@ -5,6 +5,7 @@
 #include "lwr/common/types.hpp"
 #include "lwr/control/energy_constraint.hpp"
 #include "lwr/control/joint_limits.hpp"
+#include "lwr/control/payload_estimator.hpp"
 #include "lwr/control/task.hpp"
 #include "lwr/control/time_scaling.hpp"
 
@@ -60,6 +61,11 @@ struct ControllerConfig {
   double max_plausible_obstacle_speed_m_s = 5.0;  // |pdot_O| above: kObstacleInvalid
   bool credit_receding_obstacle = false;          // false: n^T pdot_O clamped to <= 0 in v (eq. 3)
   double payload_max_kg = 0.0;  // added to m_eq (point mass at C, Woodbury: exact)
+  // Online payload mass estimate m_hat in [0, payload_max_kg] at payload_estimator.com_m
+  // (payload_estimator.hpp), added to g, b (and M) of the model every tick: gravity
+  // compensation, braking torque, task cost and the one-step prediction (eq. 13, 14).
+  // Off by default (nominal model, paper).
+  PayloadEstimatorParams payload_estimator{};
 
   // Command checks.
   double max_torque_rate_Nm_s = 0.0;  // |dtau/dt| limit, 0 = off
