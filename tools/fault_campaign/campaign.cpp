@@ -888,8 +888,7 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
        << "/" << r.baseline_waypoints << " | " << (r.task_completed ? "yes" : "no") << " | "
        << num(r.cfg_distance_margin_m) << " / " << num(r.cfg_payload_max_kg)
        << (r.cfg_payload_estimation ? " (est.: " + num(r.payload_estimate_end_kg) + ")" : "")
-       << " | "
-       << (chk.empty() ? "pass" : chk) << " |\n";
+       << " | " << (chk.empty() ? "pass" : chk) << " |\n";
   }
 }
 

@@ -209,14 +209,12 @@ void Controller::finish(const Vec7<double>& tau_in, Mode mode, std::uint32_t fau
   // force would be read as payload -- nor after a tick whose state or model was not
   // trusted. The distance is the one used by the energy constraint (margins, age).
   // Without a known obstacle the rule can only freeze if the constraint is on.
-  constexpr std::uint32_t kUntrusted = kJointStateInvalid | kJointStateNonFinite |
-                                       kJointStateOutOfRange | kJointStateTimeout |
-                                       kTimestampNotAdvancing | kModelFailure |
-                                       kObstacleInsideRobot | kCommandNonFinite;
+  constexpr std::uint32_t kUntrusted =
+      kJointStateInvalid | kJointStateNonFinite | kJointStateOutOfRange | kJointStateTimeout |
+      kTimestampNotAdvancing | kModelFailure | kObstacleInsideRobot | kCommandNonFinite;
   const bool energy_on = cfg_.energy.variant != EnergyVariant::kNone;
-  const bool near = report.obstacle_known
-                        ? !(report.d_m >= cfg_.payload_estimator.freeze_distance_m)
-                        : energy_on;
+  const bool near =
+      report.obstacle_known ? !(report.d_m >= cfg_.payload_estimator.freeze_distance_m) : energy_on;
   payload_freeze_next_ = (faults & kUntrusted) != 0U || near || mode == Mode::kNotConfigured;
 }
 
@@ -320,8 +318,7 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
       if (ok(payloadResidual(data_.M, data_.b, J_p, jdqd_p, model_.gravity_m_s2, qd, last_qd_,
                              last_tau_, dt_meas, r, y)) &&
           ok(updatePayloadEstimate(pe, cfg_.payload_max_kg, dt_meas, r, y,
-                                   payload_freeze_next_ || out_of_range,
-                                   payload_))) {
+                                   payload_freeze_next_ || out_of_range, payload_))) {
         sampled_ok = !payload_.frozen;
       }
     }
