@@ -11,6 +11,12 @@ lwr_add_gtest(NAME control_controller
   LABELS control
   TIMEOUT 300)
 
+lwr_add_gtest(NAME control_payload_estimator
+  SOURCES test_payload_estimator.cpp
+  LIBS lwr_firmware lwr_hal_interfaces
+  LABELS control
+  TIMEOUT 300)
+
 # Timing (not a test): median / max step time over 10^6 closed-loop ticks.
 lwr_add_benchmark(NAME bench_controller
   SOURCES bench_controller.cpp
