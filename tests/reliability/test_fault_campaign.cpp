@@ -12,7 +12,8 @@
 //     >= 90 % of the 100 ms before the contact.
 // The controller is configured with what a user states for each fault family
 // (campaign.hpp Statement: the sensor's sigma -> obstacle_distance_margin_m = 3 sigma, the
-// rated payload 3 kg -> payload_max_kg; latency and velocity noise are bounded by
+// rated payload 3 kg -> payload_max_kg, the payload's mounting point -> online payload
+// estimation (payload_estimator.hpp); latency and velocity noise are bounded by
 // use_measurement_age and by not crediting receding obstacles, both checked).
 // KNOWN GAPS: the fault families listed in kKnownGaps still fail criterion 2 with that
 // configuration (docs/reliability.md). They are reported with their figures on every run,
@@ -38,7 +39,7 @@ namespace {
 int g_shard = 0, g_nshards = 1;
 int g_subsample = 1;  // run every K-th run of the shard (sanitizer builds: slower)
 
-const char* const kKnownGaps[] = {"dist_noise_", "dist_vel_noise_", "payload_"};
+const char* const kKnownGaps[] = {"dist_noise_", "dist_vel_noise_"};
 
 bool isKnownGap(const std::string& fault) {
   for (const char* g : kKnownGaps)
@@ -107,7 +108,7 @@ TEST(FaultCampaign, BoundableFaultsStayWithinToleranceOrBrakeAndFlag) {
     std::printf("known gap family %s*: %d of %d runs in this shard fail criterion 2\n", fam.c_str(),
                 gap_fail[fam], n);
     // Only a full shard decides that a gap is closed: a subsample (sanitizer builds) may
-    // hold only the passing runs of a partly failing family (e.g. payload_1kg on C and E).
+    // hold only the passing runs of a partly failing family.
     if (g_subsample == 1) {
       EXPECT_GT(gap_fail[fam], 0) << fam << "* passes in this shard now: remove it from kKnownGaps";
     }
