@@ -399,4 +399,13 @@ TEST(PayloadEstimatorController, FreezesWhileTheObstacleIsNear) {
   EXPECT_EQ(m_hat_near_max, 0.0);
   EXPECT_FALSE(rep.payload_estimate_frozen);
   EXPECT_NEAR(rep.payload_estimate_kg, 2.0, 0.1);  // learns once the obstacle has left
+
+  // An invalid joint sample: hold-last-valid braking with the held estimate, reported frozen.
+  const double held = rep.payload_estimate_kg;
+  hal::JointStateMsg bad = plant.measure();
+  bad.valid = false;
+  ctrl.step(bad, sphereObstacle(far_c, 0.05, plant.t_s), plant.t_s, cmd, rep);
+  EXPECT_EQ(rep.mode, Mode::kHoldLastValid);
+  EXPECT_TRUE(rep.payload_estimate_frozen);
+  EXPECT_EQ(rep.payload_estimate_kg, held);
 }

@@ -221,6 +221,12 @@ void Controller::finish(const Vec7<double>& tau_in, Mode mode, std::uint32_t fau
 void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs, double now_s,
                       hal::TorqueCommandMsg& command, StepReport& report) {
   report = StepReport{};
+  // The held payload estimate (it is in last_g_, used by the hold-last-valid paths); step 2
+  // overwrites both when it learns.
+  if (configured_ && cfg_.payload_estimator.enabled) {
+    report.payload_estimate_kg = payload_.m_hat_kg;
+    report.payload_estimate_frozen = true;
+  }
   std::uint32_t faults = 0;
   const double dt = cfg_.dt_s;
 
