@@ -294,9 +294,11 @@ CaseList sensorAndPlantCases() {
     std::snprintf(n, sizeof n, "payload_%gkg", m);
     Statement st;
     st.payload_max_kg = 3.0;  // the rated maximum (issue 7: payload 0-3 kg), not the actual mass
+    st.payload_estimation = true;  // mounting point stated, mass estimated online
+    st.payload_com_m = c.plant.payload_com_m;
     L.add(n, B, c,
           "unknown payload on link_7 (5 cm from the flange), plant only; controller told the "
-          "rated maximum 3 kg",
+          "rated maximum 3 kg and the mounting point, estimates the mass",
           1, st);
   }
   // ---- other faults (reported; command checks apply)
@@ -518,6 +520,11 @@ bool applyStatement(const Statement& s, control::ControllerConfig& cfg) {
   cfg.obstacle_distance_margin_m =
       std::max(cfg.obstacle_distance_margin_m, kDistanceMarginPerSigma * s.position_sigma_m);
   cfg.payload_max_kg = std::max(cfg.payload_max_kg, s.payload_max_kg);
+  if (s.payload_estimation) {
+    if (!s.payload_com_m.allFinite()) return false;
+    cfg.payload_estimator.enabled = true;
+    cfg.payload_estimator.com_m = s.payload_com_m;
+  }
   return true;
 }
 
@@ -552,6 +559,7 @@ RunRow runOne(const RunSpec& spec) {
     if (std::atoi(nr) != 0) cfg.retreat_when_infeasible = false;
   }
   row.human_speed_m_s = fc.has_human ? fc.human.speed_m_s : 0.0;
+  row.cfg_payload_estimation = cfg.payload_estimator.enabled;
 
   // Plant: model error applied to a copy of the URDF chain; the human replaces the sensed
   // obstacle.
@@ -676,6 +684,7 @@ RunRow runOne(const RunSpec& spec) {
       row.max_command_torque_ratio = std::max(row.max_command_torque_ratio, ratio);
       row.fault_flags |= rep.faults;
       if (rep.faults != 0) ++row.fault_ticks;
+      row.payload_estimate_end_kg = rep.payload_estimate_kg;
       if (isBraking(rep.mode)) ++row.braking_ticks;
       if ((rep.faults & ~static_cast<std::uint32_t>(control::kCommandClamped)) != 0u &&
           isBraking(rep.mode)) {
@@ -708,10 +717,11 @@ RunRow runOne(const RunSpec& spec) {
     if (trace != nullptr && k % trace_every == 0) {
       std::fprintf(trace,
                    "%.3f d %.4f S %.5f Elim %.5f v %.4f m_eq %.3f | ctrl d %.4f S %.5f Elim %.5f "
-                   "v %.4f m_eq %.3f mode %d faults %x bind %d\n",
+                   "v %.4f m_eq %.3f mode %d faults %x bind %d m_hat %.3f%s\n",
                    t, pe.d, pe.S, pe.E_lim, pe.v, pe.m_eq, rep.d_m, rep.S_J, rep.E_lim_J, rep.v_m_s,
                    rep.m_eq_kg, static_cast<int>(rep.mode), rep.faults,
-                   rep.constraint_binding ? 1 : 0);
+                   rep.constraint_binding ? 1 : 0, rep.payload_estimate_kg,
+                   rep.payload_estimate_frozen ? " frozen" : "");
     }
 
     // ---- figures on the plant
@@ -809,7 +819,7 @@ const char* kCsvHeader =
     "contact_body_rel_speed_m_s,contact_body_m_eq_kg,pre_contact_full_torque_fraction,"
     "pre_contact_retreat_fraction,pre_contact_infeasible_ticks,pre_contact_retreat_accel_m_s2,"
     "pre_contact_retreat_accel_max_m_s2,infeasible_ticks,retreat_full_torque_ticks,"
-    "retreat_accel_min_ratio";
+    "retreat_accel_min_ratio,cfg_payload_estimation,payload_estimate_end_kg";
 
 std::string flagNames(std::uint32_t flags) {
   char buf[1024];
@@ -857,7 +867,8 @@ void writeCsv(const std::vector<RunRow>& rows, const std::string& path) {
        << num(r.pre_contact_retreat_fraction) << ',' << r.pre_contact_infeasible_ticks << ','
        << num(r.pre_contact_retreat_accel_m_s2) << ',' << num(r.pre_contact_retreat_accel_max_m_s2)
        << ',' << r.infeasible_ticks << ',' << r.retreat_full_torque_ticks << ','
-       << num(r.retreat_accel_min_ratio) << "\n";
+       << num(r.retreat_accel_min_ratio) << ',' << (r.cfg_payload_estimation ? 1 : 0) << ','
+       << num(r.payload_estimate_end_kg) << "\n";
   }
 }
 
@@ -939,6 +950,10 @@ std::vector<RunRow> readCsv(const std::string& path) {
       r.retreat_full_torque_ticks = std::stol(c[46]);
       r.retreat_accel_min_ratio = d(47);
     }
+    if (c.size() >= 50) {
+      r.cfg_payload_estimation = c[48] == "1";
+      r.payload_estimate_end_kg = d(49);
+    }
     rows.push_back(r);
   }
   return rows;
@@ -1015,7 +1030,7 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
         "a tick where the controller flagged a fault and braked (<= 0 passes).\n\n";
   os << "| scenario | fault | cat | max viol J | E_lim J | excess J | min d m | contact E J | "
         "F peak N | pre-contact brake | pre-contact tau ratio | flags | brake ticks | wp | task | "
-        "told: margin m / payload kg | contact body E J (link) | retreat: unreachable / "
+        "told: margin m / payload kg (est.: m_hat at the end) | contact body E J (link) | retreat: unreachable / "
         "full-torque ticks, min accel ratio | check |\n";
   os << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
@@ -1029,7 +1044,9 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
        << (r.contact ? num(r.pre_contact_max_torque_ratio) : std::string("-")) << " | "
        << flagNames(r.fault_flags) << " | " << r.braking_ticks << " | " << r.waypoints_reached
        << "/" << r.baseline_waypoints << " | " << (r.task_completed ? "yes" : "no") << " | "
-       << num(r.cfg_distance_margin_m) << " / " << num(r.cfg_payload_max_kg) << " | "
+       << num(r.cfg_distance_margin_m) << " / " << num(r.cfg_payload_max_kg)
+       << (r.cfg_payload_estimation ? " (est.: " + num(r.payload_estimate_end_kg) + ")" : "")
+       << " | "
        << (r.contact ? num(r.contact_body_energy_J) + " (" + std::to_string(r.contact_link) + ")"
                      : std::string("-"))
        << " | "

@@ -5,6 +5,7 @@
 #include "lwr/common/types.hpp"
 #include "lwr/control/energy_constraint.hpp"
 #include "lwr/control/joint_limits.hpp"
+#include "lwr/control/payload_estimator.hpp"
 #include "lwr/control/task.hpp"
 #include "lwr/control/time_scaling.hpp"
 
@@ -66,6 +67,11 @@ struct ControllerConfig {
   // Damped braking only removes the arm's energy; it cannot reduce the relative speed of
   // a human that is faster than the arm can brake (docs/reliability.md, human runs).
   bool retreat_when_infeasible = true;
+  // Online payload mass estimate m_hat in [0, payload_max_kg] at payload_estimator.com_m
+  // (payload_estimator.hpp), added to g, b (and M) of the model every tick: gravity
+  // compensation, braking torque, task cost and the one-step prediction (eq. 13, 14).
+  // Off by default (nominal model, paper).
+  PayloadEstimatorParams payload_estimator{};
 
   // Command checks.
   double max_torque_rate_Nm_s = 0.0;  // |dtau/dt| limit, 0 = off
