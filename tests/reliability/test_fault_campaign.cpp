@@ -11,9 +11,11 @@
 //     in the report and the controller was braking (braking mode or energy row binding) in
 //     >= 90 % of the 100 ms before the contact.
 // The controller is configured with what a user states for each fault family
-// (campaign.hpp Statement: the sensor's sigma -> obstacle_distance_margin_m = 3 sigma, the
-// rated payload 3 kg -> payload_max_kg; latency and velocity noise are bounded by
-// use_measurement_age and by not crediting receding obstacles, both checked).
+// (campaign.hpp Statement: the sensor's sigmas -> obstacle_position_sigma_m /
+// obstacle_velocity_sigma_m_s with the obstacle filter on (tau_f 50 ms; the controller
+// derives its distance margin and the direction-robust row itself), the rated payload 3 kg
+// -> payload_max_kg; latency is bounded by use_measurement_age and receding obstacles are
+// not credited, both checked).
 // KNOWN GAPS: the fault families listed in kKnownGaps still fail criterion 2 with that
 // configuration (docs/reliability.md). They are reported with their figures on every run,
 // not hidden; a failure of criterion 2 in any OTHER family fails the test, and so does any
@@ -38,7 +40,7 @@ namespace {
 int g_shard = 0, g_nshards = 1;
 int g_subsample = 1;  // run every K-th run of the shard (sanitizer builds: slower)
 
-const char* const kKnownGaps[] = {"dist_noise_", "dist_vel_noise_", "payload_"};
+const char* const kKnownGaps[] = {"payload_"};
 
 bool isKnownGap(const std::string& fault) {
   for (const char* g : kKnownGaps)

@@ -78,6 +78,9 @@ void visitConfig(V& v, Cfg& c, Traj& t) {
   v(c.max_plausible_obstacle_speed_m_s);
   v(c.credit_receding_obstacle);
   v(c.payload_max_kg);
+  v(c.obstacle_position_sigma_m);
+  v(c.obstacle_velocity_sigma_m_s);
+  v(c.obstacle_filter_time_constant_s);
   v(c.max_torque_rate_Nm_s);
   v(c.accept_tolerance);
   if constexpr (HasTimeScaling<std::remove_const_t<Cfg>>::value) {

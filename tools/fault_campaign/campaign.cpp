@@ -465,8 +465,15 @@ bool applyStatement(const Statement& s, control::ControllerConfig& cfg) {
   if (cfg.credit_receding_obstacle || !cfg.use_measurement_age) return false;
   if (!(s.position_sigma_m >= 0.0) || !(s.velocity_sigma_m_s >= 0.0) || !(s.payload_max_kg >= 0.0))
     return false;
-  cfg.obstacle_distance_margin_m =
-      std::max(cfg.obstacle_distance_margin_m, kDistanceMarginPerSigma * s.position_sigma_m);
+  if (s.position_sigma_m > 0.0) {
+    // The controller is told the sensor's sigma and filters the position itself; its margin
+    // (3 sqrt(P) + lag bound, obstacle_filter.hpp) replaces the plain 3-sigma margin.
+    cfg.obstacle_position_sigma_m = std::max(cfg.obstacle_position_sigma_m, s.position_sigma_m);
+    cfg.obstacle_velocity_sigma_m_s =
+        std::max(cfg.obstacle_velocity_sigma_m_s, s.velocity_sigma_m_s);
+    if (cfg.obstacle_filter_time_constant_s <= 0.0)
+      cfg.obstacle_filter_time_constant_s = kNoisySensorFilterTimeConstant_s;
+  }
   cfg.payload_max_kg = std::max(cfg.payload_max_kg, s.payload_max_kg);
   return true;
 }
@@ -496,6 +503,9 @@ RunRow runOne(const RunSpec& spec) {
   row.seed = spec.seed;
   row.cfg_distance_margin_m = cfg.obstacle_distance_margin_m;
   row.cfg_payload_max_kg = cfg.payload_max_kg;
+  row.cfg_position_sigma_m = cfg.obstacle_position_sigma_m;
+  row.cfg_filter_time_constant_s = cfg.obstacle_filter_time_constant_s;
+  row.cfg_velocity_sigma_m_s = cfg.obstacle_velocity_sigma_m_s;
 
   // Plant: model error applied to a copy of the URDF chain; the human replaces the sensed
   // obstacle.
@@ -618,10 +628,10 @@ RunRow runOne(const RunSpec& spec) {
     if (trace != nullptr && k % trace_every == 0) {
       std::fprintf(trace,
                    "%.3f d %.4f S %.5f Elim %.5f v %.4f m_eq %.3f | ctrl d %.4f S %.5f Elim %.5f "
-                   "v %.4f m_eq %.3f mode %d faults %x bind %d\n",
+                   "v %.4f m_eq %.3f mode %d faults %x bind %d filter_margin %.4f\n",
                    t, pe.d, pe.S, pe.E_lim, pe.v, pe.m_eq, rep.d_m, rep.S_J, rep.E_lim_J, rep.v_m_s,
                    rep.m_eq_kg, static_cast<int>(rep.mode), rep.faults,
-                   rep.constraint_binding ? 1 : 0);
+                   rep.constraint_binding ? 1 : 0, rep.obstacle_filter_margin_m);
     }
 
     // ---- figures on the plant
@@ -697,7 +707,7 @@ const char* kCsvHeader =
     "pre_contact_max_torque_ratio,pre_contact_arm_decel_m_s2,fault_flags,fault_flag_names,"
     "fault_ticks,braking_ticks,skipped_ticks,max_solver_iterations,waypoints_reached,"
     "baseline_waypoints,task_completed,wall_s,description,cfg_distance_margin_m,"
-    "cfg_payload_max_kg";
+    "cfg_payload_max_kg,cfg_position_sigma_m,cfg_filter_time_constant_s,cfg_velocity_sigma_m_s";
 
 std::string flagNames(std::uint32_t flags) {
   char buf[1024];
@@ -739,7 +749,8 @@ void writeCsv(const std::vector<RunRow>& rows, const std::string& path) {
        << r.skipped_ticks << ',' << r.max_solver_iterations << ',' << r.waypoints_reached << ','
        << r.baseline_waypoints << ',' << (r.task_completed ? 1 : 0) << ',' << num(r.wall_s) << ",\""
        << r.description << "\"," << num(r.cfg_distance_margin_m) << ',' << num(r.cfg_payload_max_kg)
-       << "\n";
+       << ',' << num(r.cfg_position_sigma_m) << ',' << num(r.cfg_filter_time_constant_s) << ','
+       << num(r.cfg_velocity_sigma_m_s) << "\n";
   }
 }
 
@@ -804,6 +815,11 @@ std::vector<RunRow> readCsv(const std::string& path) {
       r.cfg_distance_margin_m = d(33);
       r.cfg_payload_max_kg = d(34);
     }
+    if (c.size() >= 38) {
+      r.cfg_position_sigma_m = d(35);
+      r.cfg_filter_time_constant_s = d(36);
+      r.cfg_velocity_sigma_m_s = d(37);
+    }
     rows.push_back(r);
   }
   return rows;
@@ -858,7 +874,7 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
         "a tick where the controller flagged a fault and braked (<= 0 passes).\n\n";
   os << "| scenario | fault | cat | max viol J | E_lim J | excess J | min d m | contact E J | "
         "F peak N | pre-contact brake | pre-contact tau ratio | flags | brake ticks | wp | task | "
-        "told: margin m / payload kg | check |\n";
+        "told: margin m / payload kg / sigma m / tau_f s / sigma_v m/s | check |\n";
   os << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     const std::string chk = checkRow(r);
@@ -871,7 +887,9 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
        << (r.contact ? num(r.pre_contact_max_torque_ratio) : std::string("-")) << " | "
        << flagNames(r.fault_flags) << " | " << r.braking_ticks << " | " << r.waypoints_reached
        << "/" << r.baseline_waypoints << " | " << (r.task_completed ? "yes" : "no") << " | "
-       << num(r.cfg_distance_margin_m) << " / " << num(r.cfg_payload_max_kg) << " | "
+       << num(r.cfg_distance_margin_m) << " / " << num(r.cfg_payload_max_kg) << " / "
+       << num(r.cfg_position_sigma_m) << " / " << num(r.cfg_filter_time_constant_s) << " / "
+       << num(r.cfg_velocity_sigma_m_s) << " | "
        << (chk.empty() ? "pass" : chk) << " |\n";
   }
 }

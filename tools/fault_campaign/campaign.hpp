@@ -29,13 +29,24 @@ const char* toString(Category c);
 // told "up to 3 kg" in all of them.
 struct Statement {
   double position_sigma_m = 0.0;    // obstacle position noise, stated sigma per axis
+                                    // (-> obstacle_position_sigma_m + filter tau_f)
   double velocity_sigma_m_s = 0.0;  // obstacle velocity noise, stated sigma per axis
+                                    // (-> obstacle_velocity_sigma_m_s)
   double payload_max_kg = 0.0;      // rated maximum payload at the tool
 };
 
 // Distance margin per stated sigma: the distance error of an isotropic per-axis Gaussian
 // position error is its projection on n, N(0, sigma^2); 3 sigma = 99.87 % one-sided.
+// Since the obstacle filter (obstacle_filter.hpp) the stated sigma goes to the controller
+// (obstacle_position_sigma_m), which derives this margin itself from the FILTERED sigma
+// (+ the filter's lag bound); kept for reference and the fuzzer.
 constexpr double kDistanceMarginPerSigma = 3.0;
+
+// Filter time constant the campaign configures for a sensor with a stated position noise
+// (the documented default for a noisy sensor, docs/controller.md "Obstacle position filter":
+// 50 ms passes every dist_noise_* / dist_vel_noise_* run; 20 ms left 7 of 27 dist_noise runs
+// above tolerance before the direction-robust row, docs/reliability.md section 3).
+constexpr double kNoisySensorFilterTimeConstant_s = 0.05;
 
 struct FaultCase {
   std::string name;
@@ -94,14 +105,19 @@ struct RunRow {
   // What the controller was told (Statement -> ControllerConfig).
   double cfg_distance_margin_m = 0.0;
   double cfg_payload_max_kg = 0.0;
+  double cfg_position_sigma_m = 0.0;        // obstacle_position_sigma_m
+  double cfg_filter_time_constant_s = 0.0;  // obstacle_filter_time_constant_s
+  double cfg_velocity_sigma_m_s = 0.0;      // obstacle_velocity_sigma_m_s
 };
 
 // The matrix: scenarios C (pass-by), D (contact), E (stop at d_safe) of scenarios/, each
 // with every fault case, plus the human cases on C. Seeds fixed.
 std::vector<RunSpec> buildMatrix(const std::string& scenario_dir);
 
-// The scenario's controller configuration + the statement: obstacle_distance_margin_m =
-// kDistanceMarginPerSigma * position_sigma_m, payload_max_kg. The velocity sigma has no
+// The scenario's controller configuration + the statement: obstacle_position_sigma_m =
+// position_sigma_m with obstacle_filter_time_constant_s = kNoisySensorFilterTimeConstant_s
+// (the controller filters the position and subtracts 3 sigma_filtered + lag bound from d),
+// obstacle_velocity_sigma_m_s = velocity_sigma_m_s, payload_max_kg. The velocity sigma has no
 // controller parameter: the controller never credits a receding obstacle velocity
 // (credit_receding_obstacle = false is required and checked), so noise can only make v
 // larger (more conservative). Latency needs no statement: use_measurement_age shrinks d by

@@ -48,6 +48,15 @@ bool validConfig(const ControllerConfig& c) {
   if (!(finite(c.max_plausible_obstacle_speed_m_s) && c.max_plausible_obstacle_speed_m_s > 0.0))
     return false;
   if (!(finite(c.payload_max_kg) && c.payload_max_kg >= 0.0)) return false;
+  if (!(finite(c.obstacle_position_sigma_m) && c.obstacle_position_sigma_m >= 0.0 &&
+        c.obstacle_position_sigma_m < 1.0))
+    return false;
+  if (!(finite(c.obstacle_velocity_sigma_m_s) && c.obstacle_velocity_sigma_m_s >= 0.0 &&
+        c.obstacle_velocity_sigma_m_s < 10.0))
+    return false;
+  if (!(finite(c.obstacle_filter_time_constant_s) && c.obstacle_filter_time_constant_s >= 0.0 &&
+        c.obstacle_filter_time_constant_s < 10.0))
+    return false;
   if (!(finite(c.max_torque_rate_Nm_s) && c.max_torque_rate_Nm_s >= 0.0)) return false;
   if (!(finite(c.accept_tolerance) && c.accept_tolerance > 0.0 && c.accept_tolerance < 1.0))
     return false;
@@ -112,6 +121,7 @@ void Controller::reset() {
   have_valid_state_ = false;
   have_last_tau_ = false;
   have_obstacle_ = false;
+  resetObstacleFilter(obstacle_filter_);
   last_n_ = Vec3<double>::UnitX();
   phase_.reset(0.0);
   phase_updated_at_s_ = 0.0;
@@ -398,6 +408,26 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
     obstacle_.half_extents_m =
         obs.shape == hal::ObstacleShape::kBox ? obs.half_extents_m : Vec3<double>::Zero();
     obstacle_velocity_ = obs.has_velocity ? obs.velocity_m_s : Vec3<double>::Zero();
+    if (obstacleFilterOn()) {
+      // Filtered geometry (obstacle_filter.hpp): C and n then follow the smoothed position
+      // instead of jumping with the sensor noise every tick; the margin below covers the
+      // filtered noise and the lag. Reinitialised after a gap longer than the timeout (the
+      // controller has braked by then, kObstacleTimeout).
+      ObstacleFilterParams fp;
+      fp.time_constant_s = cfg_.obstacle_filter_time_constant_s;
+      fp.sigma_m = cfg_.obstacle_position_sigma_m;
+      fp.velocity_sigma_m_s = cfg_.obstacle_velocity_sigma_m_s;
+      fp.max_speed_m_s = cfg_.max_obstacle_speed_m_s;
+      fp.reinit_after_s = cfg_.obstacle_timeout_s;
+      if (!ok(updateObstacleFilter(fp, obstacle_filter_, obs))) {
+        // Cannot happen for content that passed obstacleContentOk with an advancing stamp;
+        // if it does, restart from this measurement (full sigma, no lag).
+        resetObstacleFilter(obstacle_filter_);
+        (void)updateObstacleFilter(fp, obstacle_filter_, obs);
+      }
+      obstacle_.p0 = obstacle_filter_.p0_m;
+      obstacle_.p1 = obstacle_filter_.p1_m;
+    }
   }
   report.obstacle_known = have_obstacle_;
   report.obstacle_fresh = fresh;
@@ -417,6 +447,7 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
   Vec3<double> jdot_qd_v = Vec3<double>::Zero();  // Jdot_v qd at C, m/s^2 (eq. 14)
   double jdot_qd_n = 0.0;                         // n^T Jdot_v qd
   double m_eq = 0.0;
+  double v_row_extra = 0.0;  // approach speed added in the row for the uncertainty of n
   bool geometry_ok = false;
   if (have_obstacle_) {
     const Pose<double>& X7 = data_.body_pose[kDof];
@@ -442,8 +473,16 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
       if (cfg_.use_measurement_age) meas_age = std::fmax(meas_age, now_s - obstacle_stamp_s_);
       if (!(meas_age > 0.0)) meas_age = 0.0;
       report.obstacle_age_s = meas_age;
-      const double d_used =
+      double d_used =
           cp.d_m - cfg_.max_obstacle_speed_m_s * meas_age - cfg_.obstacle_distance_margin_m;
+      if (obstacleFilterOn()) {
+        // Filtered position: its error is the filtered noise (per-axis std sqrt(P), margin
+        // 3 sqrt(P) on the projection n . e) plus the lag bound L (obstacle_filter.hpp).
+        report.obstacle_filtered_sigma_m = filteredSigma(obstacle_filter_);
+        report.obstacle_filter_margin_m = filterDistanceMargin(obstacle_filter_);
+        report.obstacle_lag_bound_m = obstacle_filter_.lag_bound_m;
+        d_used -= report.obstacle_filter_margin_m;
+      }
       report.d_m = d_used;
       if (cp.d_m < 0.0) faults |= kObstacleInsideRobot;
       v_obs_n = cp.n.dot(p_O_dot);
@@ -467,6 +506,26 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
           // the row still bounds (the tiny) approach speed.
           m_eq = 1e9;
         }
+        if (obstacleFilterOn()) {
+          // The filtered position is still uncertain, so n is: |n_true - n| <= delta
+          // (obstacleNormalBound, core distance = d + radii). Make eq. 2, 3 hold for every
+          // such n (measured need: docs/reliability.md section 3; with a noisy n the plant's
+          // m_eq and v exceeded the controller's by 5-10 % at a binding row):
+          //  * v' = v + (n' - n)^T (xdot_C - pdot_O) <= v + delta (|xdot_C| + |pdot_O|);
+          //  * 1/m_eq' = n'^T G n' >= n^T G n - 2 delta |G n|, G = J_v M^-1 J_v^T
+          //    (n' = n + D, |D| <= delta: 2 n^T G D >= -2 delta |G n|, D^T G D >= 0).
+          // Both use the state at q_k (n is held over the tick, as in eq. 14).
+          const double core_m = cp.d_m + cfg_.ee_radius_m + obstacle_.radius_m;
+          const double delta =
+              obstacleNormalBound(core_m, perpendicularErrorBound(obstacle_filter_));
+          report.n_error_bound = delta;
+          const Vec3<double> Gn = J_v * (Minv_ * J_v.transpose()) * cp.n;
+          const double inv_m = cp.n.dot(Gn) - 2.0 * delta * Gn.norm();
+          // inv_m <= n^T G n = 1/m_eq: the robust mass is never below the nominal one; no
+          // positive lower bound (delta too large): huge mass, the row asks for a stop.
+          m_eq = inv_m > 1e-9 ? std::fmax(m_eq, 1.0 / inv_m) : 1e9;
+          v_row_extra = delta * ((J_v * qd).norm() + p_O_dot.norm());
+        }
         // Unknown payload up to payload_max_kg at the tool: for a point mass m at C,
         // M' = M + m J_C^T J_C gives 1/m_eq' = 1/(m_eq + m) exactly (Woodbury).
         m_eq += cfg_.payload_max_kg;
@@ -482,8 +541,10 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
           if (cfg_.energy.variant == EnergyVariant::kSignedDirectional) {
             Row7<double> a;
             double ub = 0.0;
-            st = signedEnergyRow(J_C, Minv_, qd, data_.b, v_obs_n, m_eq, el.E_lim_J, dt, a, ub,
-                                 jdot_qd_n);
+            // v_row_extra enters as an obstacle approach speed: v + extra = J_C qd -
+            // (n^T pdot_O - extra) (0 when the filter is off: the paper's row).
+            st = signedEnergyRow(J_C, Minv_, qd, data_.b, v_obs_n - v_row_extra, m_eq, el.E_lim_J,
+                                 dt, a, ub, jdot_qd_n);
             if (ok(st)) {
               problem_.A.row(kQpEnergyRow) = a;
               problem_.ubA(kQpEnergyRow) = ub;

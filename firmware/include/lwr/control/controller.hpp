@@ -15,6 +15,7 @@
 #include "lwr/control/controller_config.hpp"
 #include "lwr/control/energy_constraint.hpp"
 #include "lwr/control/fault_flags.hpp"
+#include "lwr/control/obstacle_filter.hpp"
 #include "lwr/control/obstacle_geometry.hpp"
 #include "lwr/control/time_scaling.hpp"
 #include "lwr/control/trajectory.hpp"
@@ -55,6 +56,10 @@ struct StepReport {
   double obstacle_age_s = 0.0;  // time since the last fresh measurement
   double d_m = 0.0;             // signed surface distance used (worst-case shrunk if stale)
   double d_measured_m = 0.0;    // distance from the last measured obstacle geometry
+  double obstacle_filter_margin_m = 0.0;    // 3 sqrt(P) + L subtracted from d (filter on)
+  double obstacle_filtered_sigma_m = 0.0;   // sqrt(P), per axis (obstacle_filter.hpp)
+  double obstacle_lag_bound_m = 0.0;        // L (obstacle_filter.hpp)
+  double n_error_bound = 0.0;               // bound on |n_true - n| the row is robust to
   Vec3<double> n = Vec3<double>::UnitX();   // unit, C -> obstacle
   Vec3<double> c_m = Vec3<double>::Zero();  // closest robot point C
   Vec3<double> p_obstacle_m = Vec3<double>::Zero();
@@ -138,6 +143,9 @@ class Controller {
   void brakingTorque(const Vec7<double>& g, const Mat7<double>& M, const Vec7<double>& qd,
                      Vec7<double>& tau) const;
   bool pointSatisfiesConstraints(const Vec7<double>& x) const;
+  bool obstacleFilterOn() const {
+    return cfg_.obstacle_position_sigma_m > 0.0 || cfg_.obstacle_filter_time_constant_s > 0.0;
+  }
   void finish(const Vec7<double>& tau_in, Mode mode, std::uint32_t faults, double now_s,
               hal::TorqueCommandMsg& command, StepReport& report);
 
@@ -180,6 +188,7 @@ class Controller {
   double obstacle_fresh_at_s_ = 0.0;
   ObstacleGeom obstacle_{};
   Vec3<double> obstacle_velocity_ = Vec3<double>::Zero();
+  ObstacleFilterState obstacle_filter_{};  // used when obstacleFilterOn()
   Vec3<double> last_n_ = Vec3<double>::UnitX();
 };
 

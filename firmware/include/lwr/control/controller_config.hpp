@@ -60,6 +60,14 @@ struct ControllerConfig {
   double max_plausible_obstacle_speed_m_s = 5.0;  // |pdot_O| above: kObstacleInvalid
   bool credit_receding_obstacle = false;          // false: n^T pdot_O clamped to <= 0 in v (eq. 3)
   double payload_max_kg = 0.0;  // added to m_eq (point mass at C, Woodbury: exact)
+  // Obstacle position filter (obstacle_filter.hpp; sigma = tau_f = 0: off, the measurement
+  // is used as is). sigma: the sensor's stated per-axis position noise; sigma_v: stated
+  // per-axis noise of its velocity (when the message has one); tau_f: time constant of the
+  // first-order predictive filter. When on, d is reduced by 3 sqrt(P) + L (filtered noise
+  // std, lag bound) and the energy row is made robust to the resulting error of n.
+  double obstacle_position_sigma_m = 0.0;
+  double obstacle_velocity_sigma_m_s = 0.0;
+  double obstacle_filter_time_constant_s = 0.0;
 
   // Command checks.
   double max_torque_rate_Nm_s = 0.0;  // |dtau/dt| limit, 0 = off
