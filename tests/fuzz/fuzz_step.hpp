@@ -194,6 +194,11 @@ class StepFuzzer {
       const std::uint8_t b = in.u8();
       cfg.credit_receding_obstacle = (b & 1u) != 0u;
       cfg.use_measurement_age = (b & 2u) == 0u;
+      if ((b & 4u) != 0u) {  // obstacle filter (obstacle_filter.hpp), incl. negative values
+        cfg.obstacle_position_sigma_m = in.real(-0.01, 0.1);
+        cfg.obstacle_velocity_sigma_m_s = in.real(-0.1, 1.0);
+        cfg.obstacle_filter_time_constant_s = in.real(-0.01, 0.5);
+      }
     }
     if (cfg_mask & 0x08u) {
       const int w = in.u8() % 4;
