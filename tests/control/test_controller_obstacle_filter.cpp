@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "controller_fixture.hpp"
@@ -139,6 +140,11 @@ TEST(ControllerObstacleFilter, NoisySensorDistanceBelowTruthAndSmoothNormal) {
   const LoopFigures rf = closedLoop(filt, 0.01, true, 3000);
   const LoopFigures rp = closedLoop(plain, 0.01, true, 3000);
   const LoopFigures rn = closedLoop(none, 0.01, true, 3000);
+  std::printf(
+      "constrained ticks %ld; d_used > d_true: filter %ld, unfiltered+told %ld of %ld, not told "
+      "%ld of %ld; max |dn| per tick: filter %.4g, 3-sigma margin %.4g\n",
+      rf.ticks, rf.used_above_true, rp.used_above_true, rp.ticks, rn.used_above_true, rn.ticks,
+      rf.max_dn, rp.max_dn);
   ASSERT_GT(rf.ticks, 1000);
   EXPECT_LT(static_cast<double>(rf.used_above_true) / rf.ticks, 0.01) << rf.used_above_true;
   EXPECT_GT(static_cast<double>(rn.used_above_true) / rn.ticks, 0.3);
