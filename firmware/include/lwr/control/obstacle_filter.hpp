@@ -67,9 +67,10 @@ namespace lwr::control {
 // the 99.87 % one-sided quantile (the same multiplier the unfiltered 3-sigma margin used).
 inline constexpr double kObstacleSigmaMultiplier = 3.0;
 
-// Acceleration allowance of the lag bound when the velocity is measured (m/s^2): about 5 g,
-// above the peak hand/torso accelerations of a walking or reaching human (at 1 kHz it adds
-// a_max h tau_f / 2 = 1.2 mm to L for tau_f = 50 ms).
+// Acceleration allowance of the lag bound when the velocity is measured (m/s^2): about 5 g.
+// A chosen assumption (not from a standard): ample for a walking human's torso, not for
+// every hand motion (a fist strike can exceed it). At 1 kHz it adds a_max h tau_f / 2 =
+// 1.2 mm to L for tau_f = 50 ms.
 inline constexpr double kObstacleMaxAccel_m_s2 = 50.0;
 
 struct ObstacleFilterParams {
