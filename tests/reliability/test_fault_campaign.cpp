@@ -15,10 +15,12 @@
 //     available torque in EVERY such tick: Mode::kRetreat, command on a torque/limit bound,
 //     retreat acceleration >= 99 % of the maximum available (campaign.cpp checkRow).
 // The controller is configured with what a user states for each fault family
-// (campaign.hpp Statement: the sensor's sigma -> obstacle_distance_margin_m = 3 sigma, the
-// rated payload 3 kg -> payload_max_kg, the payload's mounting point -> online payload
-// estimation (payload_estimator.hpp); latency and velocity noise are bounded by
-// use_measurement_age and by not crediting receding obstacles, both checked).
+// (campaign.hpp Statement: the sensor's sigmas -> obstacle_position_sigma_m /
+// obstacle_velocity_sigma_m_s with the obstacle filter on (tau_f 50 ms; the controller
+// derives its distance margin and the direction-robust row itself), the rated payload 3 kg
+// -> payload_max_kg, the payload's mounting point -> online payload estimation
+// (payload_estimator.hpp); latency is bounded by use_measurement_age and receding obstacles
+// are not credited, both checked).
 // KNOWN GAPS: the fault families listed in kKnownGaps still fail criterion 2 with that
 // configuration (docs/reliability.md). They are reported with their figures on every run,
 // not hidden; a failure of criterion 2 in any OTHER family fails the test, and so does any
@@ -43,10 +45,12 @@ namespace {
 int g_shard = 0, g_nshards = 1;
 int g_subsample = 1;  // run every K-th run of the shard (sanitizer builds: slower)
 
-const char* const kKnownGaps[] = {"dist_noise_", "dist_vel_noise_"};
+// Empty since the obstacle filter (distance noise) and the payload estimator (payload)
+// closed the last two gaps; the mechanism stays for the next family that cannot be met yet.
+const std::vector<std::string> kKnownGaps = {};
 
 bool isKnownGap(const std::string& fault) {
-  for (const char* g : kKnownGaps)
+  for (const std::string& g : kKnownGaps)
     if (fault.rfind(g, 0) == 0) return true;
   return false;
 }

@@ -85,6 +85,9 @@ void visitConfig(V& v, Cfg& c, Traj& t) {
   v(c.payload_estimator.freeze_distance_m);
   v(c.payload_estimator.min_excitation_Nm_kg);
   v(c.payload_estimator.add_inertia);
+  v(c.obstacle_position_sigma_m);
+  v(c.obstacle_velocity_sigma_m_s);
+  v(c.obstacle_filter_time_constant_s);
   v(c.max_torque_rate_Nm_s);
   v(c.accept_tolerance);
   v(c.retreat_when_infeasible);

@@ -517,8 +517,15 @@ bool applyStatement(const Statement& s, control::ControllerConfig& cfg) {
   if (cfg.credit_receding_obstacle || !cfg.use_measurement_age) return false;
   if (!(s.position_sigma_m >= 0.0) || !(s.velocity_sigma_m_s >= 0.0) || !(s.payload_max_kg >= 0.0))
     return false;
-  cfg.obstacle_distance_margin_m =
-      std::max(cfg.obstacle_distance_margin_m, kDistanceMarginPerSigma * s.position_sigma_m);
+  if (s.position_sigma_m > 0.0) {
+    // The controller is told the sensor's sigma and filters the position itself; its margin
+    // (3 sqrt(P) + lag bound, obstacle_filter.hpp) replaces the plain 3-sigma margin.
+    cfg.obstacle_position_sigma_m = std::max(cfg.obstacle_position_sigma_m, s.position_sigma_m);
+    cfg.obstacle_velocity_sigma_m_s =
+        std::max(cfg.obstacle_velocity_sigma_m_s, s.velocity_sigma_m_s);
+    if (cfg.obstacle_filter_time_constant_s <= 0.0)
+      cfg.obstacle_filter_time_constant_s = kNoisySensorFilterTimeConstant_s;
+  }
   cfg.payload_max_kg = std::max(cfg.payload_max_kg, s.payload_max_kg);
   if (s.payload_estimation) {
     if (!s.payload_com_m.allFinite()) return false;
@@ -560,6 +567,9 @@ RunRow runOne(const RunSpec& spec) {
   }
   row.human_speed_m_s = fc.has_human ? fc.human.speed_m_s : 0.0;
   row.cfg_payload_estimation = cfg.payload_estimator.enabled;
+  row.cfg_position_sigma_m = cfg.obstacle_position_sigma_m;
+  row.cfg_filter_time_constant_s = cfg.obstacle_filter_time_constant_s;
+  row.cfg_velocity_sigma_m_s = cfg.obstacle_velocity_sigma_m_s;
 
   // Plant: model error applied to a copy of the URDF chain; the human replaces the sensed
   // obstacle.
@@ -717,11 +727,11 @@ RunRow runOne(const RunSpec& spec) {
     if (trace != nullptr && k % trace_every == 0) {
       std::fprintf(trace,
                    "%.3f d %.4f S %.5f Elim %.5f v %.4f m_eq %.3f | ctrl d %.4f S %.5f Elim %.5f "
-                   "v %.4f m_eq %.3f mode %d faults %x bind %d m_hat %.3f%s\n",
+                   "v %.4f m_eq %.3f mode %d faults %x bind %d m_hat %.3f%s filter_margin %.4f\n",
                    t, pe.d, pe.S, pe.E_lim, pe.v, pe.m_eq, rep.d_m, rep.S_J, rep.E_lim_J, rep.v_m_s,
                    rep.m_eq_kg, static_cast<int>(rep.mode), rep.faults,
                    rep.constraint_binding ? 1 : 0, rep.payload_estimate_kg,
-                   rep.payload_estimate_frozen ? " frozen" : "");
+                   rep.payload_estimate_frozen ? " frozen" : "", rep.obstacle_filter_margin_m);
     }
 
     // ---- figures on the plant
@@ -819,7 +829,8 @@ const char* kCsvHeader =
     "contact_body_rel_speed_m_s,contact_body_m_eq_kg,pre_contact_full_torque_fraction,"
     "pre_contact_retreat_fraction,pre_contact_infeasible_ticks,pre_contact_retreat_accel_m_s2,"
     "pre_contact_retreat_accel_max_m_s2,infeasible_ticks,retreat_full_torque_ticks,"
-    "retreat_accel_min_ratio,cfg_payload_estimation,payload_estimate_end_kg";
+    "retreat_accel_min_ratio,cfg_payload_estimation,payload_estimate_end_kg,"
+    "cfg_position_sigma_m,cfg_filter_time_constant_s,cfg_velocity_sigma_m_s";
 
 std::string flagNames(std::uint32_t flags) {
   char buf[1024];
@@ -868,7 +879,8 @@ void writeCsv(const std::vector<RunRow>& rows, const std::string& path) {
        << num(r.pre_contact_retreat_accel_m_s2) << ',' << num(r.pre_contact_retreat_accel_max_m_s2)
        << ',' << r.infeasible_ticks << ',' << r.retreat_full_torque_ticks << ','
        << num(r.retreat_accel_min_ratio) << ',' << (r.cfg_payload_estimation ? 1 : 0) << ','
-       << num(r.payload_estimate_end_kg) << "\n";
+       << num(r.payload_estimate_end_kg) << ',' << num(r.cfg_position_sigma_m) << ','
+       << num(r.cfg_filter_time_constant_s) << ',' << num(r.cfg_velocity_sigma_m_s) << "\n";
   }
 }
 
@@ -954,6 +966,11 @@ std::vector<RunRow> readCsv(const std::string& path) {
       r.cfg_payload_estimation = c[48] == "1";
       r.payload_estimate_end_kg = d(49);
     }
+    if (c.size() >= 53) {
+      r.cfg_position_sigma_m = d(50);
+      r.cfg_filter_time_constant_s = d(51);
+      r.cfg_velocity_sigma_m_s = d(52);
+    }
     rows.push_back(r);
   }
   return rows;
@@ -1030,7 +1047,7 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
         "a tick where the controller flagged a fault and braked (<= 0 passes).\n\n";
   os << "| scenario | fault | cat | max viol J | E_lim J | excess J | min d m | contact E J | "
         "F peak N | pre-contact brake | pre-contact tau ratio | flags | brake ticks | wp | task | "
-        "told: margin m / payload kg (est.: m_hat at the end) | contact body E J (link) | retreat: unreachable / "
+        "told: margin m / payload kg (est.: m_hat at the end) / sigma m / tau_f s / sigma_v m/s | contact body E J (link) | retreat: unreachable / "
         "full-torque ticks, min accel ratio | check |\n";
   os << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
@@ -1046,7 +1063,8 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
        << "/" << r.baseline_waypoints << " | " << (r.task_completed ? "yes" : "no") << " | "
        << num(r.cfg_distance_margin_m) << " / " << num(r.cfg_payload_max_kg)
        << (r.cfg_payload_estimation ? " (est.: " + num(r.payload_estimate_end_kg) + ")" : "")
-       << " | "
+       << " / " << num(r.cfg_position_sigma_m) << " / " << num(r.cfg_filter_time_constant_s)
+       << " / " << num(r.cfg_velocity_sigma_m_s) << " | "
        << (r.contact ? num(r.contact_body_energy_J) + " (" + std::to_string(r.contact_link) + ")"
                      : std::string("-"))
        << " | "

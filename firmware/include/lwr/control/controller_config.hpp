@@ -72,6 +72,14 @@ struct ControllerConfig {
   // compensation, braking torque, task cost and the one-step prediction (eq. 13, 14).
   // Off by default (nominal model, paper).
   PayloadEstimatorParams payload_estimator{};
+  // Obstacle position filter (obstacle_filter.hpp; sigma = tau_f = 0: off, the measurement
+  // is used as is). sigma: the sensor's stated per-axis position noise; sigma_v: stated
+  // per-axis noise of its velocity (when the message has one); tau_f: time constant of the
+  // first-order predictive filter. When on, d is reduced by 3 sqrt(P) + L (filtered noise
+  // std, lag bound) and the energy row is made robust to the resulting error of n.
+  double obstacle_position_sigma_m = 0.0;
+  double obstacle_velocity_sigma_m_s = 0.0;
+  double obstacle_filter_time_constant_s = 0.0;
 
   // Command checks.
   double max_torque_rate_Nm_s = 0.0;  // |dtau/dt| limit, 0 = off
