@@ -130,8 +130,8 @@ TEST(PayloadEstimator, AddedPayloadTermsEqualTheMergedLinkModel) {
       Data<double> dn, dm;
       ASSERT_EQ(updateModel(nominal, dn, q, qd), Status::kOk);
       ASSERT_EQ(updateModel(merged, dm, q, qd), Status::kOk);
-      Mat3x7<double> J_p;
-      Vec3<double> jd;
+      Mat3x7<double> J_p = Mat3x7<double>::Zero();
+      Vec3<double> jd = Vec3<double>::Zero();
       ASSERT_EQ(payloadPointTerms(nominal, dn, kCom, qd, J_p, jd), Status::kOk);
       addPayloadToModel(m, J_p, jd, nominal.gravity_m_s2, true, dn);
       EXPECT_LT(relErr(dn.M, dm.M), 1e-12) << "m " << m << " trial " << trial;
