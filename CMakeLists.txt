@@ -10,6 +10,9 @@ project(lwr_energy_safe VERSION 0.1 LANGUAGES C CXX)
 set(LWR_PLATFORM "host" CACHE STRING "host | aarch64_linux | cortex_m7")
 set_property(CACHE LWR_PLATFORM PROPERTY STRINGS host aarch64_linux cortex_m7)
 option(LWR_SANITIZE "Build everything with ASan + UBSan (host only)" OFF)
+# Benchmarks are not tests (timings are not pass/fail): the sanitizer preset switches them
+# off to keep its CI build short; nothing CTest runs depends on them.
+option(LWR_BUILD_BENCHMARKS "Build the Google Benchmark binaries (host)" ON)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -29,10 +32,7 @@ if(NOT EXISTS ${LWR_EIGEN_INCLUDE_DIR}/Eigen/Core)
   message(FATAL_ERROR "Eigen not found in ${LWR_EIGEN_INCLUDE_DIR}: apt-get install libeigen3-dev")
 endif()
 
-if(LWR_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  add_link_options(-fsanitize=address,undefined)
-endif()
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/Sanitizers.cmake)  # LWR_SANITIZE: ASan + UBSan
 
 # Flags every firmware translation unit is built with (DESIGN section 2/3).
 add_library(lwr_firmware_flags INTERFACE)
@@ -47,3 +47,4 @@ if(LWR_PLATFORM STREQUAL "host")
   add_subdirectory(host_sim)
 endif()
 add_subdirectory(tests)
+lwr_sanitizer_defaults()  # LWR_SANITIZE: runtime options into every executable

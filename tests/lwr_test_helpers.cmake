@@ -20,7 +20,8 @@ endfunction()
 # or by scripts/run_benchmarks.sh.
 function(lwr_add_benchmark)
   cmake_parse_arguments(B "" "NAME" "SOURCES;LIBS" ${ARGN})
-  if(NOT LWR_PLATFORM STREQUAL "host" OR NOT TARGET benchmark::benchmark)
+  if(NOT LWR_PLATFORM STREQUAL "host" OR NOT LWR_BUILD_BENCHMARKS
+     OR NOT TARGET benchmark::benchmark)
     return()
   endif()
   add_executable(${B_NAME} ${B_SOURCES})

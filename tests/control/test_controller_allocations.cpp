@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "../sanitizer_alloc_count.hpp"
 #include "controller_fixture.hpp"
 
 namespace {
@@ -13,9 +14,23 @@ std::atomic<bool> g_armed{false};
 std::atomic<long> g_allocs{0};
 }  // namespace
 
+#if LWR_TEST_ASAN
+// ASan: count through the sanitizer allocator hook (see sanitizer_alloc_count.hpp); it sees
+// the C allocator and operator new alike, so nothing is replaced.
+namespace {
+void countMalloc(const volatile void*, std::size_t) {
+  if (g_armed.load()) g_allocs.fetch_add(1);
+}
+void ignoreFree(const volatile void*) {}
+const bool g_hooks_installed =
+    __sanitizer_install_malloc_and_free_hooks(countMalloc, ignoreFree) != 0;
+}  // namespace
+#define LWR_COUNTS_MALLOC 1
+#else
 // Eigen allocates through std::malloc (aligned_malloc), not operator new: count the C
 // allocator too (glibc: the executable's definitions interpose, __libc_* do the work).
 #if defined(__GLIBC__)
+#define LWR_COUNTS_MALLOC 1
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
@@ -43,6 +58,8 @@ void* aligned_alloc(std::size_t a, std::size_t n) {
   return __libc_memalign(a, n);
 }
 }
+#else
+#define LWR_COUNTS_MALLOC 0
 #endif
 
 void* operator new(std::size_t n) {
@@ -56,6 +73,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#endif  // LWR_TEST_ASAN
 
 using namespace lwr;
 using namespace lwr::control;
@@ -63,12 +81,15 @@ using namespace lwr::control::test;
 
 TEST(ControllerAllocations, StepNeverAllocates) {
   // The counter works.
+#if LWR_TEST_ASAN
+  ASSERT_TRUE(g_hooks_installed);
+#endif
   g_armed = true;
   int* probe = new int(3);
   g_armed = false;
   delete probe;
   ASSERT_GE(g_allocs.load(), 1);
-#if defined(__GLIBC__)
+#if LWR_COUNTS_MALLOC
   g_allocs = 0;
   g_armed = true;
   void* volatile raw = std::malloc(16);

@@ -19,6 +19,7 @@ std::atomic<long> g_eigen_violations{0};
 
 #include <gtest/gtest.h>
 
+#include "../sanitizer_alloc_count.hpp"
 #include "lwr/model/algorithms.hpp"
 #include "lwr/model/model.hpp"
 
@@ -30,6 +31,17 @@ inline void countAllocation() {
 }
 }  // namespace
 
+#if LWR_TEST_ASAN
+// ASan: count through the sanitizer allocator hook (see sanitizer_alloc_count.hpp); it sees
+// the C allocator and every operator new alike, so nothing is replaced.
+namespace {
+void countMalloc(const volatile void*, std::size_t) { countAllocation(); }
+void ignoreFree(const volatile void*) {}
+const bool g_hooks_installed =
+    __sanitizer_install_malloc_and_free_hooks(countMalloc, ignoreFree) != 0;
+}  // namespace
+#define LWR_COUNTS_MALLOC 1
+#else
 #if defined(__GLIBC__)
 extern "C" {
 void* __libc_malloc(std::size_t);
@@ -81,6 +93,7 @@ void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#endif  // LWR_TEST_ASAN
 
 namespace lwr {
 namespace {
@@ -101,6 +114,9 @@ struct Armed {
 // The counters really count: an allocation made while armed is seen by both mechanisms.
 TEST(ModelNoAlloc, CountersDetectAllocations) {
   long seen_new = 0, seen_eigen = 0;
+#if LWR_TEST_ASAN
+  ASSERT_TRUE(g_hooks_installed);
+#endif
   {
     Armed armed;
     int* volatile p = new int(3);
