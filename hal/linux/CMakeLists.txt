@@ -3,3 +3,13 @@
 add_library(lwr_hal_linux STATIC src/periodic_loop.cpp)
 target_include_directories(lwr_hal_linux PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lwr_hal_linux PUBLIC lwr_hal_interfaces PRIVATE lwr_firmware_flags)
+if(LWR_SANITIZE)
+  # UBSan's vptr check (-fsanitize=undefined) in a consumer compiled with RTTI (the tests)
+  # references the typeinfo of this library's polymorphic classes (PosixMonotonicClock),
+  # which does not exist: the backend is built -fno-rtti like all firmware (DESIGN section
+  # 3), so the link fails with "undefined reference to `typeinfo for ...'". The check cannot
+  # work for -fno-rtti classes at all (GCC drops it in -fno-rtti units), so it is switched
+  # off exactly for the translation units that use this library; every other UBSan check
+  # stays on there.
+  target_compile_options(lwr_hal_linux INTERFACE -fno-sanitize=vptr)
+endif()
