@@ -3,7 +3,7 @@
 # Skips what is already installed; runs apt-get update once when something is missing.
 set -euo pipefail
 PKGS=(
-  build-essential cmake git
+  build-essential cmake git  # g++ brings libasan8, libubsan1, liblsan0 (preset host-asan)
   libeigen3-dev            # firmware linear algebra (header-only)
   libode-dev               # host simulator physics
   liborocos-kdl-dev libtinyxml2-dev   # independent dynamics oracle + URDF parsing in tests

@@ -6,10 +6,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 JOBS=${JOBS:-$(nproc)}
-# host first: it writes the replay packs (build/host/replay) the cross targets replay;
-# host-asan (ASan+UBSan) is not in the default set yet: LWR_TEST_CONFIGS="host host-asan" runs it
-# (it rewrites those packs with its own build, so run it after the cross targets).
-CONFIGS=${LWR_TEST_CONFIGS:-"host aarch64 cortex-m7"}
+# host first: it writes the replay packs (build/host/replay) the cross targets replay.
+# host-asan: the whole host suite again under ASan+UBSan (any sanitizer report fails its
+# test: -fno-sanitize-recover=all + cmake/sanitizer_defaults.cpp); it records and replays
+# its own packs (build/host-asan/replay), so its place in the order does not matter.
+# LWR_TEST_CONFIGS="host" (etc.) runs a subset.
+CONFIGS=${LWR_TEST_CONFIGS:-"host aarch64 cortex-m7 host-asan"}
 status=0
 for preset in $CONFIGS; do
   case $preset in

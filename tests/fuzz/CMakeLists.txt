@@ -1,14 +1,13 @@
 # Fuzzing of the controller step (issue 7). Portable: the seeded driver runs on the host
 # (also under ASan+UBSan with LWR_SANITIZE=ON, preset host-asan) and on aarch64 (qemu).
 # Number of controller steps per run: 10^6 on the host (4-6 s in Release, see
-# docs/reliability.md for the measured times), 3x10^5 under ASan+UBSan (LWR_SANITIZE),
-# 2x10^5 under qemu-aarch64 (user-mode emulation is ~20x slower).
+# docs/reliability.md for the measured times), also under ASan+UBSan (LWR_SANITIZE: 10^6 steps
+# in 27.7 s at -O2, load ~3 on 2 cores, 20:43 UTC), 2x10^5 under qemu-aarch64 (user-mode
+# emulation is ~20x slower).
 if(LWR_PLATFORM STREQUAL "cortex_m7")
   return()
 endif()
-if(LWR_PLATFORM STREQUAL "host" AND LWR_SANITIZE)
-  set(_lwr_fuzz_steps 300000)  # ASan+UBSan: 10^6 steps took 153 s at -O1 on the loaded machine
-elseif(LWR_PLATFORM STREQUAL "host")
+if(LWR_PLATFORM STREQUAL "host")
   set(_lwr_fuzz_steps 1000000)
 else()
   set(_lwr_fuzz_steps 200000)
