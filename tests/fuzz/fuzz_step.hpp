@@ -103,7 +103,8 @@ struct FuzzStats {
   std::uint64_t configure_rejected = 0;
   int max_iterations = 0;
   std::uint32_t faults_seen = 0;  // OR of all fault flags
-  std::uint64_t mode_count[5] = {0, 0, 0, 0, 0};
+  // indexed by control::Mode (kRetreat = 5 is the last value)
+  std::uint64_t mode_count[6] = {0, 0, 0, 0, 0, 0};
   std::uint64_t solver_status_count[4] = {0, 0, 0, 0};
   std::uint64_t energy_applies = 0;
   // Soft property P5 (report fields d, v, S, E_lim, m_eq finite): counted, not failed.
@@ -335,7 +336,8 @@ class StepFuzzer {
         rep.iterations > stats_.max_iterations ? rep.iterations : stats_.max_iterations;
     stats_.faults_seen |= rep.faults;
     const int mode = static_cast<int>(rep.mode);
-    if (mode >= 0 && mode < 5) ++stats_.mode_count[mode];
+    static_assert(static_cast<int>(control::Mode::kRetreat) == 5, "mode_count covers every Mode");
+    if (mode >= 0 && mode < 6) ++stats_.mode_count[mode];
     if (rep.qp_solved) {
       const int s = static_cast<int>(rep.solver_status);
       if (s >= 0 && s < 4) ++stats_.solver_status_count[s];

@@ -47,12 +47,13 @@ void printStats(const lwr::fuzz::FuzzStats& st) {
       static_cast<unsigned long long>(st.energy_applies));
   std::printf(
       "fuzz: modes tracking %llu, best_point %llu, damped_braking %llu, hold_last_valid "
-      "%llu, not_configured %llu\n",
+      "%llu, not_configured %llu, retreat %llu\n",
       static_cast<unsigned long long>(st.mode_count[0]),
       static_cast<unsigned long long>(st.mode_count[1]),
       static_cast<unsigned long long>(st.mode_count[2]),
       static_cast<unsigned long long>(st.mode_count[3]),
-      static_cast<unsigned long long>(st.mode_count[4]));
+      static_cast<unsigned long long>(st.mode_count[4]),
+      static_cast<unsigned long long>(st.mode_count[5]));
   std::printf("fuzz: solver optimal %llu, infeasible %llu, iteration_limit %llu, invalid %llu\n",
               static_cast<unsigned long long>(st.solver_status_count[0]),
               static_cast<unsigned long long>(st.solver_status_count[1]),
