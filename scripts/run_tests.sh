@@ -1,17 +1,21 @@
 #!/usr/bin/env bash
-# The test command: installs dependencies, then builds and runs every test configuration
-# (host, host with ASan+UBSan, aarch64 Linux under qemu-aarch64, Cortex-M7 under
-# qemu-system-arm). Exit code is non-zero if any configuration fails.
+# The test command: installs dependencies, then builds and runs every test through CTest:
+# the host suite under ASan+UBSan, aarch64 Linux under qemu-aarch64, Cortex-M7 under
+# qemu-system-arm. Exit code is non-zero if any configuration fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 JOBS=${JOBS:-$(nproc)}
-# host first: it writes the replay packs (build/host/replay) the cross targets replay.
-# host-asan: the whole host suite again under ASan+UBSan (any sanitizer report fails its
-# test: -fno-sanitize-recover=all + cmake/sanitizer_defaults.cpp); it records and replays
-# its own packs (build/host-asan/replay), so its place in the order does not matter.
-# LWR_TEST_CONFIGS="host" (etc.) runs a subset.
-CONFIGS=${LWR_TEST_CONFIGS:-"host aarch64 cortex-m7 host-asan"}
+# Default set: the host suite ONCE, built with ASan+UBSan (host-asan: any sanitizer report
+# fails its test, -fno-sanitize-recover=all + cmake/sanitizer_defaults.cpp), then the two
+# control boards. host-asan comes first: its run records the replay packs
+# (build/host/replay) that the cross targets replay. The plain Release host build ("host")
+# runs the same CTest suite without sanitizers; it is the main job's build
+# (scripts/run_main.sh) and is left out here to keep CI well under 30 min on 2 cores (a
+# second full host build cost ~7 min). LWR_TEST_CONFIGS="host host-asan aarch64 cortex-m7"
+# runs everything; LWR_TEST_CONFIGS="host" (etc.) a subset. A cross configuration alone
+# needs the packs of an earlier host or host-asan run (under CI=true a missing pack fails).
+CONFIGS=${LWR_TEST_CONFIGS:-"host-asan aarch64 cortex-m7"}
 status=0
 for preset in $CONFIGS; do
   case $preset in

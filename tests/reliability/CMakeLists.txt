@@ -16,14 +16,11 @@ endif()
 
 # The campaign's pass criteria, in two shards so CTest -j2 runs them in parallel
 # (~25 s of CPU each; several minutes of wall time on a loaded 2-core machine).
-# Under ASan+UBSan (LWR_SANITIZE) every 4th run of each shard only (the plant dominates the
-# run time and is not what the sanitizers are for here).
+# Under ASan+UBSan (LWR_SANITIZE) too, every run of the matrix: host-asan is the host
+# configuration CI runs (scripts/run_tests.sh), so the full campaign criteria are checked
+# there (~4 min wall for both shards in parallel, measured on the preset).
 if(TARGET lwr_fault_campaign_lib)
-  if(LWR_SANITIZE)
-    set(_lwr_campaign_sub --subsample=4)
-  else()
-    set(_lwr_campaign_sub --subsample=1)
-  endif()
+  set(_lwr_campaign_sub --subsample=1)
   lwr_add_gtest(NAME test_fault_campaign SOURCES test_fault_campaign.cpp
     LIBS lwr_fault_campaign_lib LABELS reliability ARGS --shard=0/2 ${_lwr_campaign_sub}
     TIMEOUT 900)
