@@ -1047,7 +1047,8 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
         "a tick where the controller flagged a fault and braked (<= 0 passes).\n\n";
   os << "| scenario | fault | cat | max viol J | E_lim J | excess J | min d m | contact E J | "
         "F peak N | pre-contact brake | pre-contact tau ratio | flags | brake ticks | wp | task | "
-        "told: margin m / payload kg (est.: m_hat at the end) / sigma m / tau_f s / sigma_v m/s | contact body E J (link) | retreat: unreachable / "
+        "told: margin m / payload kg (est.: m_hat at the end) / sigma m / tau_f s / sigma_v m/s | "
+        "contact body E J (link) | retreat: unreachable / "
         "full-torque ticks, min accel ratio | check |\n";
   os << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {

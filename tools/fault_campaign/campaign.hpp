@@ -141,7 +141,7 @@ struct RunRow {
   double cfg_distance_margin_m = 0.0;
   double cfg_payload_max_kg = 0.0;
   bool cfg_payload_estimation = false;
-  double payload_estimate_end_kg = 0.0;  // the controller's m_hat at the last tick
+  double payload_estimate_end_kg = 0.0;     // the controller's m_hat at the last tick
   double cfg_position_sigma_m = 0.0;        // obstacle_position_sigma_m
   double cfg_filter_time_constant_s = 0.0;  // obstacle_filter_time_constant_s
   double cfg_velocity_sigma_m_s = 0.0;      // obstacle_velocity_sigma_m_s
