@@ -222,6 +222,16 @@ bool Controller::solveRetreat(const Row7<double>& a, const Vec7<double>& tau_ref
   return true;
 }
 
+// The model of this tick is unusable (update, payload terms or Cholesky failed): brake
+// with the last valid model, as for an unusable joint sample.
+void Controller::holdLastValidAfterModelFailure(std::uint32_t faults, double now_s,
+                                                hal::TorqueCommandMsg& command,
+                                                StepReport& report) {
+  Vec7<double> tau = Vec7<double>::Zero();
+  if (have_valid_state_) brakingTorque(last_g_, last_M_, last_qd_, tau);
+  finish(tau, Mode::kHoldLastValid, faults | kModelFailure, now_s, command, report);
+}
+
 void Controller::finish(const Vec7<double>& tau_in, Mode mode, std::uint32_t faults, double now_s,
                         hal::TorqueCommandMsg& command, StepReport& report) {
   // Command checks: finite, within tau limits, optional rate limit.
@@ -350,10 +360,7 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
 
   // ---- 2. Model update.
   if (!ok(updateModel(model_, data_, q, qd)) || !data_.cholesky_ok) {
-    faults |= kModelFailure;
-    Vec7<double> tau = Vec7<double>::Zero();
-    if (have_valid_state_) brakingTorque(last_g_, last_M_, last_qd_, tau);
-    finish(tau, Mode::kHoldLastValid, faults, now_s, command, report);
+    holdLastValidAfterModelFailure(faults, now_s, command, report);
     return;
   }
   // Payload estimation (payload_estimator.hpp): learn from the residual of the NOMINAL
@@ -365,10 +372,7 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
     Mat3x7<double> J_p;
     Vec3<double> jdqd_p;
     if (!ok(payloadPointTerms(model_, data_, pe.com_m, qd, J_p, jdqd_p))) {
-      faults |= kModelFailure;
-      Vec7<double> tau = Vec7<double>::Zero();
-      if (have_valid_state_) brakingTorque(last_g_, last_M_, last_qd_, tau);
-      finish(tau, Mode::kHoldLastValid, faults, now_s, command, report);
+      holdLastValidAfterModelFailure(faults, now_s, command, report);
       return;
     }
     // One tick exactly between the two samples (a missed or rejected tick: no sample).
@@ -388,10 +392,7 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
     addPayloadToModel(payload_.m_hat_kg, J_p, jdqd_p, model_.gravity_m_s2, pe.add_inertia, data_);
     if (pe.add_inertia) payload_mass_in_M_kg_ = payload_.m_hat_kg;
     if (pe.add_inertia && !ok(choleskyFactor(data_))) {
-      faults |= kModelFailure;
-      Vec7<double> tau = Vec7<double>::Zero();
-      if (have_valid_state_) brakingTorque(last_g_, last_M_, last_qd_, tau);
-      finish(tau, Mode::kHoldLastValid, faults, now_s, command, report);
+      holdLastValidAfterModelFailure(faults, now_s, command, report);
       return;
     }
   }
@@ -549,6 +550,7 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
 
   double v_obs_n = 0.0;  // n^T pdot_O
   Row7<double> J_C = Row7<double>::Zero();
+  Row7<double> JC_Minv = Row7<double>::Zero();  // J_C M^-1: dv+/dtau / dt (eq. 14)
   Mat3x7<double> J_v = Mat3x7<double>::Zero();
   Vec3<double> jdot_qd_v = Vec3<double>::Zero();  // Jdot_v qd at C, m/s^2 (eq. 14)
   double jdot_qd_n = 0.0;                         // n^T Jdot_v qd
@@ -603,6 +605,7 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
       } else {
         J_v = Jc6.topRows<3>();
         J_C = cp.n.transpose() * J_v;
+        JC_Minv.noalias() = J_C * Minv_;
         // C is a material point of link_7 (fixed c_body during the tick): its predicted
         // velocity needs dt Jdot qd besides dt J qdd (eq. 14, docs/controller.md).
         jdot_qd_v = jdqd6.head<3>();
@@ -716,11 +719,10 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
   const bool qp_failed = !point_ok && qs != qp::SolveStatus::kInvalidInput;
   if (qp_failed && geometry_ok && report.constraint_applies &&
       (v_obs_n < 0.0 || report.energy_zone == 2)) {
-    const Row7<double> a_row = J_C * Minv_;
-    if (solveRetreat(a_row, tau_brake, report)) {
+    if (solveRetreat(JC_Minv, tau_brake, report)) {
       const Vec7<double>& x = retreat_solution_.x;
       report.retreat_solved = true;
-      report.retreat_accel_max_m_s2 = -(a_row.dot(x - data_.b) + jdot_qd_n);
+      report.retreat_accel_max_m_s2 = -(JC_Minv.dot(x - data_.b) + jdot_qd_n);
       if (cfg_.retreat_when_infeasible) {
         tau = x.cwiseMax(problem_.lb).cwiseMin(problem_.ub);
         mode = Mode::kRetreat;
@@ -759,7 +761,7 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
     }
   }
   if (geometry_ok) {
-    report.retreat_accel_m_s2 = -((J_C * Minv_).dot(tau - data_.b) + jdot_qd_n);
+    report.retreat_accel_m_s2 = -(JC_Minv.dot(tau - data_.b) + jdot_qd_n);
     report.predicted_v_m_s =
         predictedApproachVelocity(J_C, Minv_, qd, data_.b, v_obs_n, tau, dt, jdot_qd_n);
     report.predicted_S_J = signedEnergy(m_eq, report.predicted_v_m_s);

@@ -163,6 +163,8 @@ class Controller {
   bool obstacleFilterOn() const {
     return cfg_.obstacle_position_sigma_m > 0.0 || cfg_.obstacle_filter_time_constant_s > 0.0;
   }
+  void holdLastValidAfterModelFailure(std::uint32_t faults, double now_s,
+                                      hal::TorqueCommandMsg& command, StepReport& report);
   void finish(const Vec7<double>& tau_in, Mode mode, std::uint32_t faults, double now_s,
               hal::TorqueCommandMsg& command, StepReport& report);
 
