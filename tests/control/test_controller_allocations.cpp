@@ -2,78 +2,11 @@
 // armed only around the step calls of a closed-loop run with the constraint active.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
-#include <new>
 
-#include "../sanitizer_alloc_count.hpp"
 #include "controller_fixture.hpp"
-
-namespace {
-std::atomic<bool> g_armed{false};
-std::atomic<long> g_allocs{0};
-}  // namespace
-
-#if LWR_TEST_ASAN
-// ASan: count through the sanitizer allocator hook (see sanitizer_alloc_count.hpp); it sees
-// the C allocator and operator new alike, so nothing is replaced.
-namespace {
-void countMalloc(const volatile void*, std::size_t) {
-  if (g_armed.load()) g_allocs.fetch_add(1);
-}
-void ignoreFree(const volatile void*) {}
-const bool g_hooks_installed =
-    __sanitizer_install_malloc_and_free_hooks(countMalloc, ignoreFree) != 0;
-}  // namespace
-#define LWR_COUNTS_MALLOC 1
-#else
-// Eigen allocates through std::malloc (aligned_malloc), not operator new: count the C
-// allocator too (glibc: the executable's definitions interpose, __libc_* do the work).
-#if defined(__GLIBC__)
-#define LWR_COUNTS_MALLOC 1
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void* malloc(std::size_t n) {
-  if (g_armed.load()) g_allocs.fetch_add(1);
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t s) {
-  if (g_armed.load()) g_allocs.fetch_add(1);
-  return __libc_calloc(n, s);
-}
-void* realloc(void* p, std::size_t n) {
-  if (g_armed.load()) g_allocs.fetch_add(1);
-  return __libc_realloc(p, n);
-}
-int posix_memalign(void** out, std::size_t a, std::size_t n) {
-  if (g_armed.load()) g_allocs.fetch_add(1);
-  *out = __libc_memalign(a, n);
-  return *out != nullptr ? 0 : 12;  // ENOMEM
-}
-void* aligned_alloc(std::size_t a, std::size_t n) {
-  if (g_armed.load()) g_allocs.fetch_add(1);
-  return __libc_memalign(a, n);
-}
-}
-#else
-#define LWR_COUNTS_MALLOC 0
-#endif
-
-void* operator new(std::size_t n) {
-  if (g_armed.load()) g_allocs.fetch_add(1);
-  void* p = std::malloc(n == 0 ? 1 : n);
-  if (p == nullptr) std::abort();
-  return p;
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#endif  // LWR_TEST_ASAN
+// Last: it defines the allocation functions (after every header that declares them).
+#include "../alloc_counter.hpp"  // NOLINT(build/include_order)
 
 using namespace lwr;
 using namespace lwr::control;
@@ -88,16 +21,16 @@ TEST(ControllerAllocations, StepNeverAllocates) {
   int* probe = new int(3);
   g_armed = false;
   delete probe;
-  ASSERT_GE(g_allocs.load(), 1);
+  ASSERT_GE(g_allocations.load(), 1);
 #if LWR_COUNTS_MALLOC
-  g_allocs = 0;
+  g_allocations = 0;
   g_armed = true;
   void* volatile raw = std::malloc(16);
   g_armed = false;
   std::free(raw);
-  ASSERT_EQ(g_allocs.load(), 1);
+  ASSERT_EQ(g_allocations.load(), 1);
 #endif
-  g_allocs = 0;
+  g_allocations = 0;
 
   static Controller ctrl;  // large object: static storage, as on the target
   for (EnergyVariant v : {EnergyVariant::kSignedDirectional, EnergyVariant::kPointKineticCone,
@@ -124,6 +57,6 @@ TEST(ControllerAllocations, StepNeverAllocates) {
     if (v != EnergyVariant::kNone) {
       EXPECT_GT(applies, 1000) << toString(v);
     }
-    EXPECT_EQ(g_allocs.load(), 0) << toString(v);
+    EXPECT_EQ(g_allocations.load(), 0) << toString(v);
   }
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "controller_fixture.hpp"
 #include "lwr/control/obstacle_filter.hpp"
 
 using namespace lwr;
@@ -14,14 +15,9 @@ using namespace lwr::control;
 
 namespace {
 
+// A valid sphere measurement (argument order of these tests: stamp before radius).
 hal::ObstacleMsg sphereAt(const Vec3<double>& p, double stamp, double radius = 0.1) {
-  hal::ObstacleMsg m;
-  m.valid = true;
-  m.stamp_s = stamp;
-  m.shape = hal::ObstacleShape::kSphere;
-  m.position_m = p;
-  m.radius_m = radius;
-  return m;
+  return test::sphereObstacle(p, radius, stamp);
 }
 
 Vec3<double> randomUnit(std::mt19937_64& rng) {

@@ -1,6 +1,6 @@
 // Zero heap allocation in the per-tick model calls (DESIGN section 3), proven two ways:
-//  1. a global allocation counter: operator new/delete (all forms) and, on glibc, malloc,
-//     calloc, realloc replaced in this test binary and counted while armed;
+//  1. the global allocation counter of tests/alloc_counter.hpp (operator new and, on glibc,
+//     the C allocator; under ASan the sanitizer allocator's hook), counted while armed;
 //  2. EIGEN_RUNTIME_NO_MALLOC with Eigen's malloc check routed to a counter (eigen_assert is
 //     compiled out under NDEBUG, so it is redefined here to count instead of abort).
 #include <atomic>
@@ -19,81 +19,10 @@ std::atomic<long> g_eigen_violations{0};
 
 #include <gtest/gtest.h>
 
-#include "../sanitizer_alloc_count.hpp"
 #include "lwr/model/algorithms.hpp"
 #include "lwr/model/model.hpp"
-
-namespace {
-std::atomic<bool> g_armed{false};
-std::atomic<long> g_allocations{0};
-inline void countAllocation() {
-  if (g_armed.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-
-#if LWR_TEST_ASAN
-// ASan: count through the sanitizer allocator hook (see sanitizer_alloc_count.hpp); it sees
-// the C allocator and every operator new alike, so nothing is replaced.
-namespace {
-void countMalloc(const volatile void*, std::size_t) { countAllocation(); }
-void ignoreFree(const volatile void*) {}
-const bool g_hooks_installed =
-    __sanitizer_install_malloc_and_free_hooks(countMalloc, ignoreFree) != 0;
-}  // namespace
-#define LWR_COUNTS_MALLOC 1
-#else
-#if defined(__GLIBC__)
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* malloc(std::size_t n) {
-  countAllocation();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t m) {
-  countAllocation();
-  return __libc_calloc(n, m);
-}
-void* realloc(void* p, std::size_t n) {
-  countAllocation();
-  return __libc_realloc(p, n);
-}
-}
-#define LWR_COUNTS_MALLOC 1
-#else
-#define LWR_COUNTS_MALLOC 0
-#endif
-
-void* operator new(std::size_t n) {
-  countAllocation();
-  void* p = std::malloc(n == 0 ? 1 : n);
-  if (p == nullptr) std::abort();
-  return p;
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  countAllocation();
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void* operator new(std::size_t n, std::align_val_t a) {
-  countAllocation();
-  void* p = std::aligned_alloc(static_cast<std::size_t>(a), (n + static_cast<std::size_t>(a) - 1) &
-                                                                ~(static_cast<std::size_t>(a) - 1));
-  if (p == nullptr) std::abort();
-  return p;
-}
-void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-#endif  // LWR_TEST_ASAN
+// Last: it defines the allocation functions (after every header that declares them).
+#include "../alloc_counter.hpp"  // NOLINT(build/include_order)
 
 namespace lwr {
 namespace {
