@@ -143,6 +143,18 @@ foreach(_sc IN LISTS _lwr_replay_scenarios)
   endif()
 endforeach()
 
+# Frozen behaviour: packs recorded once (tests/targets/golden/README.md) and committed, so
+# that a refactor is checked against the controller as it was, not against itself. The host
+# must reproduce their torques, status words and fault flags bit for bit; aarch64 within
+# the replay tolerance. A deliberate change of behaviour re-records them (README there).
+if(NOT LWR_PLATFORM STREQUAL "cortex_m7")
+  foreach(_sc IN LISTS _lwr_replay_scenarios)
+    add_test(NAME target_replay_golden_${_sc}
+      COMMAND target_replay ${CMAKE_CURRENT_SOURCE_DIR}/golden/${_sc}.pack ${_lwr_replay_args_${_sc}})
+    set_tests_properties(target_replay_golden_${_sc} PROPERTIES LABELS "targets;replay" TIMEOUT 300)
+  endforeach()
+endif()
+
 # The 1 kHz loop of the Linux board against the simulator's recorded trace (scenario E,
 # 6.2 s in real time): a HAL backend plays the trace, overruns are counted, injected
 # consecutive overruns must raise the named fault and lead to the backend's brake/hold.
