@@ -1,15 +1,28 @@
 cmake_minimum_required(VERSION 3.25)
 project(lwr_energy_safe VERSION 0.1 LANGUAGES C CXX)
 
-# Energy-safe controller firmware for the KUKA LWR4 (see README.md, shared/DESIGN.md).
+# Energy-safe controller firmware for the KUKA LWR4 (see README.md).
 #
 # LWR_PLATFORM selects what is built:
 #   host          x86-64 Linux: firmware, HAL, ODE simulator, all tests and benchmarks
 #   aarch64_linux 64-bit Arm Linux board (toolchain/aarch64-linux-gnu.cmake), tests under qemu-aarch64
 #   cortex_m7     bare-metal Cortex-M7 (toolchain/arm-none-eabi-cortex-m7.cmake), tests under qemu-system-arm
+#
+# Layers, bottom to top; each links only layers below it (checked at the end of this file):
+#   lwr::interfaces   hal/include: common types and status, HAL messages and interfaces (Eigen only)
+#   lwr::firmware     firmware/: model, QP solver, controller, application loop (on lwr::interfaces)
+#   lwr::hal_linux, lwr::board_cortex_m7
+#                     hal/<backend>/: one HAL backend per platform (on lwr::interfaces)
+#   lwr::sim_core, lwr::sim, lwr::sim_faults
+#                     host_sim/: the ODE simulator and its HAL backend (host only)
+#   tools/<name>/     host tools (LWR_BUILD_TOOLS), tests/<area>/ (LWR_BUILD_TESTS)
 set(LWR_PLATFORM "host" CACHE STRING "host | aarch64_linux | cortex_m7")
 set_property(CACHE LWR_PLATFORM PROPERTY STRINGS host aarch64_linux cortex_m7)
 option(LWR_SANITIZE "Build everything with ASan + UBSan (host only)" OFF)
+option(LWR_BUILD_TESTS "Build the tests (tests/<area>/) and register them with CTest" ON)
+option(LWR_BUILD_TOOLS "Build the host tools (tools/<name>/)" ON)
+# -Werror on the firmware and HAL targets (cmake/Warnings.cmake).
+option(LWR_WERROR "Warnings are errors in the firmware and HAL targets" OFF)
 # Benchmarks are not tests (timings are not pass/fail): the sanitizer preset switches them
 # off to keep its CI build short; nothing CTest runs depends on them.
 option(LWR_BUILD_BENCHMARKS "Build the Google Benchmark binaries (host)" ON)
@@ -33,18 +46,26 @@ if(NOT EXISTS ${LWR_EIGEN_INCLUDE_DIR}/Eigen/Core)
 endif()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/Sanitizers.cmake)  # LWR_SANITIZE: ASan + UBSan
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/Warnings.cmake)    # lwr::warnings, lwr::werror
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/Layering.cmake)
 
-# Flags every firmware translation unit is built with (DESIGN section 2/3).
-add_library(lwr_firmware_flags INTERFACE)
-target_compile_options(lwr_firmware_flags INTERFACE
-  -Wall -Wextra -Wpedantic -Werror -fno-exceptions -fno-rtti)
+if(LWR_BUILD_TESTS)
+  enable_testing()
+endif()
 
-enable_testing()
-
-add_subdirectory(firmware)
-add_subdirectory(hal)
+add_subdirectory(hal)       # lwr::interfaces and this platform's backend
+add_subdirectory(firmware)  # lwr::firmware
 if(LWR_PLATFORM STREQUAL "host")
   add_subdirectory(host_sim)
 endif()
-add_subdirectory(tests)
+if(LWR_BUILD_TOOLS AND LWR_PLATFORM STREQUAL "host")
+  add_subdirectory(tools)   # before tests/: tests of a tool check if(TARGET <its library>)
+endif()
+if(LWR_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
 lwr_sanitizer_defaults()  # LWR_SANITIZE: runtime options into every executable
+
+lwr_check_layering(TARGET lwr::interfaces ALLOWED)  # the bottom: nothing of the project
+lwr_check_layering(TARGET lwr::firmware ALLOWED lwr::interfaces)  # no backend, no simulator
+lwr_check_warnings_linked(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,7 +1,12 @@
 #!/usr/bin/env bash
-# The test command: installs dependencies, then builds and runs every test through CTest:
+# The test command: installs dependencies, runs the lint step (scripts/lint.sh: clang-format
+# and the clang-tidy function-size limits), then builds and runs every test through CTest:
 # the host suite under ASan+UBSan, aarch64 Linux under qemu-aarch64, Cortex-M7 under
-# qemu-system-arm. Exit code is non-zero if any configuration fails.
+# qemu-system-arm. Exit code is non-zero if the lint or any configuration fails.
+#
+# LWR_LINT=enforce (default): a lint violation fails the run (the tests still run, so one
+# run reports everything); LWR_LINT=report: violations are listed but do not fail the run;
+# LWR_LINT=off: no lint step.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
@@ -16,12 +21,23 @@ JOBS=${JOBS:-$(nproc)}
 # runs everything; LWR_TEST_CONFIGS="host" (etc.) a subset. A cross configuration alone
 # needs the packs of an earlier host or host-asan run (under CI=true a missing pack fails).
 CONFIGS=${LWR_TEST_CONFIGS:-"host-asan aarch64 cortex-m7"}
+LINT=${LWR_LINT:-enforce}
 status=0
+case $LINT in
+  enforce | report)
+    echo "=== lint ($LINT)"
+    if ! LINT_JOBS=$JOBS bash scripts/lint.sh; then
+      if [ "$LINT" = enforce ]; then
+        status=1
+      else
+        echo "lint: violations reported, not enforced (LWR_LINT=report)"
+      fi
+    fi
+    ;;
+  off) echo "=== lint: skipped (LWR_LINT=off)" ;;
+  *) echo "LWR_LINT must be enforce, report or off (is '$LINT')" >&2; exit 2 ;;
+esac
 for preset in $CONFIGS; do
-  case $preset in
-    aarch64) [ -f toolchain/aarch64-linux-gnu.cmake ] || { echo "skip $preset: no toolchain file yet"; continue; } ;;
-    cortex-m7) [ -f toolchain/arm-none-eabi-cortex-m7.cmake ] || { echo "skip $preset: no toolchain file yet"; continue; } ;;
-  esac
   echo "=== configuration: $preset"
   cmake --preset "$preset" >/dev/null
   cmake --build --preset "$preset" -j "$JOBS"

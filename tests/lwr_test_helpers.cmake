@@ -1,11 +1,11 @@
 # lwr_add_gtest(NAME name SOURCES a.cpp ... [LIBS ...] [LABELS ...])
 # A GoogleTest executable registered as one CTest test (host and aarch64 builds;
 # on aarch64 CTest runs it through CMAKE_CROSSCOMPILING_EMULATOR = qemu-aarch64).
+# The warning list comes with every target (lwr::warnings, cmake/Warnings.cmake).
 function(lwr_add_gtest)
   cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS;ARGS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE GTest::gtest_main ${T_LIBS})
-  target_compile_options(${T_NAME} PRIVATE -Wall -Wextra)
   add_test(NAME ${T_NAME} COMMAND ${T_NAME} ${T_ARGS})
   if(T_LABELS)
     set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}")

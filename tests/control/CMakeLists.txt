@@ -2,32 +2,32 @@
 lwr_add_gtest(NAME control_building_blocks
   SOURCES test_trajectory.cpp test_task.cpp test_joint_limits.cpp test_obstacle_geometry.cpp
           test_energy_constraint.cpp test_time_scaling.cpp test_obstacle_filter.cpp
-  LIBS lwr_firmware lwr_hal_interfaces
+  LIBS lwr::firmware
   LABELS control)
 
 lwr_add_gtest(NAME control_controller
   SOURCES test_controller_closed_loop.cpp test_controller_faults.cpp test_controller_allocations.cpp
           test_controller_obstacle_filter.cpp
-  LIBS lwr_firmware lwr_hal_interfaces
+  LIBS lwr::firmware
   LABELS control
   TIMEOUT 300)
 
 lwr_add_gtest(NAME control_payload_estimator
   SOURCES test_payload_estimator.cpp
-  LIBS lwr_firmware lwr_hal_interfaces
+  LIBS lwr::firmware
   LABELS control
   TIMEOUT 300)
 
 # Timing (not a test): median / max step time over 10^6 closed-loop ticks.
 lwr_add_benchmark(NAME bench_controller
   SOURCES bench_controller.cpp
-  LIBS lwr_firmware lwr_hal_interfaces)
+  LIBS lwr::firmware)
 
 # Retreat at full available torque (Mode::kRetreat): portable properties, and on the host an
 # independent LP oracle (scipy linprog) on the cases the test dumps.
 lwr_add_gtest(NAME control_retreat
   SOURCES test_retreat.cpp
-  LIBS lwr_firmware lwr_hal_interfaces
+  LIBS lwr::firmware
   LABELS control
   TIMEOUT 300)
 if(LWR_PLATFORM STREQUAL "host")

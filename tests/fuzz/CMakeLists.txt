@@ -1,4 +1,4 @@
-# Fuzzing of the controller step (issue 7). Portable: the seeded driver runs on the host
+# Fuzzing of the controller step. Portable: the seeded driver runs on the host
 # (also under ASan+UBSan with LWR_SANITIZE=ON, preset host-asan) and on aarch64 (qemu).
 # Number of controller steps per run: 10^6 on the host (4-6 s in Release, see
 # docs/reliability.md for the measured times), also under ASan+UBSan (LWR_SANITIZE: 10^6 steps
@@ -13,7 +13,7 @@ else()
   set(_lwr_fuzz_steps 200000)
 endif()
 lwr_add_gtest(NAME test_fuzz_step SOURCES test_fuzz_step.cpp
-  LIBS lwr_firmware lwr_hal_interfaces
+  LIBS lwr::firmware
   LABELS reliability fuzz
   ARGS --steps=${_lwr_fuzz_steps}
   TIMEOUT 600)
@@ -23,7 +23,7 @@ target_compile_definitions(test_fuzz_step PRIVATE
 # libFuzzer target: only with clang (-fsanitize=fuzzer needs clang's runtime).
 if(LWR_PLATFORM STREQUAL "host" AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   add_executable(fuzz_step_libfuzzer libfuzzer_step.cpp)
-  target_link_libraries(fuzz_step_libfuzzer PRIVATE lwr_firmware lwr_hal_interfaces)
+  target_link_libraries(fuzz_step_libfuzzer PRIVATE lwr::firmware)
   target_compile_options(fuzz_step_libfuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_step_libfuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()

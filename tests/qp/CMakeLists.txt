@@ -1,4 +1,4 @@
-# QP / SOCP solver tests (issue 3). See docs/qp_file_format.md for the replay format.
+# QP / SOCP solver tests. See docs/qp_file_format.md for the replay format.
 set(_qp_inc ${CMAKE_CURRENT_SOURCE_DIR} ${LWR_ROOT}/tools/qp_solve)
 
 if(LWR_PLATFORM STREQUAL "cortex_m7")
@@ -7,16 +7,15 @@ endif()
 
 # Portable unit tests (host and aarch64): cone equivalence, degeneracy, invalid input,
 # warm-start iteration bounds, zero allocation.
-lwr_add_gtest(NAME qp_unit SOURCES test_qp_unit.cpp LIBS lwr_firmware_headers LABELS qp)
+lwr_add_gtest(NAME qp_unit SOURCES test_qp_unit.cpp LIBS lwr::firmware LABELS qp)
 target_include_directories(qp_unit PRIVATE ${_qp_inc})
-target_compile_options(qp_unit PRIVATE -Wpedantic -Werror)
 
 if(LWR_PLATFORM STREQUAL "host")
   # Oracle test: generator (C++, LWR4 model) -> cvxopt (python) -> compare (gtest).
   set(_qp_problems ${CMAKE_CURRENT_BINARY_DIR}/qp_oracle_problems.txt)
   set(_qp_answers ${CMAKE_CURRENT_BINARY_DIR}/qp_oracle_cvxopt.txt)
   add_executable(qp_gen qp_gen_main.cpp)
-  target_link_libraries(qp_gen PRIVATE lwr_firmware_headers)
+  target_link_libraries(qp_gen PRIVATE lwr::firmware)
   target_include_directories(qp_gen PRIVATE ${_qp_inc})
   add_test(NAME qp_oracle_generate COMMAND qp_gen ${_qp_problems} 10000)
   set_tests_properties(qp_oracle_generate PROPERTIES FIXTURES_SETUP qp_problems LABELS qp)
@@ -24,13 +23,10 @@ if(LWR_PLATFORM STREQUAL "host")
            COMMAND ${LWR_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cvxopt_oracle.py ${_qp_problems} ${_qp_answers})
   set_tests_properties(qp_oracle_cvxopt PROPERTIES FIXTURES_REQUIRED qp_problems
                        FIXTURES_SETUP qp_answers LABELS qp TIMEOUT 600)
-  lwr_add_gtest(NAME qp_oracle_compare SOURCES test_qp_oracle.cpp LIBS lwr_firmware_headers
+  lwr_add_gtest(NAME qp_oracle_compare SOURCES test_qp_oracle.cpp LIBS lwr::firmware
                 LABELS qp ARGS ${_qp_problems} ${_qp_answers})
   target_include_directories(qp_oracle_compare PRIVATE ${_qp_inc})
   set_tests_properties(qp_oracle_compare PROPERTIES FIXTURES_REQUIRED "qp_problems;qp_answers")
-
-  # Replay tool (host only).
-  add_subdirectory(${LWR_ROOT}/tools/qp_solve ${CMAKE_CURRENT_BINARY_DIR}/qp_solve_tool)
 
   # Benchmark vs Ipopt (not a test).
   find_package(PkgConfig QUIET)
@@ -38,7 +34,7 @@ if(LWR_PLATFORM STREQUAL "host")
     pkg_check_modules(LWR_IPOPT QUIET IMPORTED_TARGET ipopt)
   endif()
   if(LWR_IPOPT_FOUND)
-    lwr_add_benchmark(NAME bench_qp SOURCES bench_qp.cpp LIBS lwr_firmware_headers PkgConfig::LWR_IPOPT)
+    lwr_add_benchmark(NAME bench_qp SOURCES bench_qp.cpp LIBS lwr::firmware PkgConfig::LWR_IPOPT)
     if(TARGET bench_qp)
       target_include_directories(bench_qp PRIVATE ${_qp_inc})
     endif()

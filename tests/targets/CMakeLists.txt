@@ -1,4 +1,4 @@
-# On-target test programs (the control boards, DESIGN section 4).
+# On-target test programs (the control boards).
 #
 # lwr_add_target_test(NAME name SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s] [ARGS ...]
 #                     [M7_ONLY] [NO_TEST])
@@ -9,10 +9,10 @@ set(LWR_TARGET_TEST_IMAGES "" CACHE INTERNAL "")
 
 add_library(lwr_target_harness STATIC harness/target_test.cpp)
 target_include_directories(lwr_target_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lwr_target_harness PRIVATE lwr_firmware_flags)
+target_link_libraries(lwr_target_harness PRIVATE lwr::firmware_options)
 if(LWR_PLATFORM STREQUAL "cortex_m7")
   target_compile_definitions(lwr_target_harness PRIVATE LWR_TT_BAREMETAL)
-  target_link_libraries(lwr_target_harness PRIVATE lwr_board_cortex_m7)
+  target_link_libraries(lwr_target_harness PRIVATE lwr::board_cortex_m7)
 endif()
 
 function(lwr_add_target_test)
@@ -21,9 +21,9 @@ function(lwr_add_target_test)
     return()
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
-  target_link_libraries(${T_NAME} PRIVATE lwr_target_harness lwr_firmware_flags ${T_LIBS})
+  target_link_libraries(${T_NAME} PRIVATE lwr_target_harness lwr::firmware_options ${T_LIBS})
   if(LWR_PLATFORM STREQUAL "cortex_m7")
-    target_link_libraries(${T_NAME} PRIVATE lwr_board_cortex_m7)
+    target_link_libraries(${T_NAME} PRIVATE lwr::board_cortex_m7)
     target_compile_definitions(${T_NAME} PRIVATE LWR_TARGET_CORTEX_M7)
     set(LWR_TARGET_TEST_IMAGES ${LWR_TARGET_TEST_IMAGES} ${T_NAME} CACHE INTERNAL "")
   endif()
@@ -49,7 +49,7 @@ if(LWR_PLATFORM STREQUAL "cortex_m7")
 
   # A link that needs malloc must fail: no _sbrk, no heap in the image.
   add_executable(m7_heap_probe EXCLUDE_FROM_ALL heap_probe.cpp)
-  target_link_libraries(m7_heap_probe PRIVATE lwr_board_cortex_m7)
+  target_link_libraries(m7_heap_probe PRIVATE lwr::board_cortex_m7)
   add_test(NAME m7_heap_link_fails
     COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target m7_heap_probe)
   set_tests_properties(m7_heap_link_fails PROPERTIES LABELS "targets"
@@ -57,20 +57,18 @@ if(LWR_PLATFORM STREQUAL "cortex_m7")
 endif()
 
 if(LWR_PLATFORM STREQUAL "host" OR LWR_PLATFORM STREQUAL "aarch64_linux")
-  if(TARGET lwr_hal_linux)
-    lwr_add_gtest(NAME test_linux_periodic_loop SOURCES test_linux_periodic_loop.cpp
-      LIBS lwr_hal_linux LABELS "targets" TIMEOUT 60)
-  endif()
+  lwr_add_gtest(NAME test_linux_periodic_loop SOURCES test_linux_periodic_loop.cpp
+    LIBS lwr::hal_linux LABELS "targets" TIMEOUT 60)
 endif()
 
 # Firmware on the target (all platforms: bare-metal image on cortex_m7, plain programs
 # elsewhere).
-lwr_add_target_test(NAME target_model SOURCES model_on_target.cpp LIBS lwr_firmware_headers
+lwr_add_target_test(NAME target_model SOURCES model_on_target.cpp LIBS lwr::firmware
   LABELS "model" TIMEOUT 120)
-lwr_add_target_test(NAME target_qp SOURCES qp_on_target.cpp LIBS lwr_firmware_headers
+lwr_add_target_test(NAME target_qp SOURCES qp_on_target.cpp LIBS lwr::firmware
   LABELS "qp" TIMEOUT 120)
 lwr_add_target_test(NAME target_step_budget SOURCES step_budget_on_target.cpp
-  LIBS lwr_firmware LABELS "control;budget" TIMEOUT 300)
+  LIBS lwr::firmware LABELS "control;budget" TIMEOUT 300)
 
 if(LWR_PLATFORM STREQUAL "cortex_m7")
   # The production-shaped image (controller + board + tick loop) and its memory budgets:
@@ -78,8 +76,8 @@ if(LWR_PLATFORM STREQUAL "cortex_m7")
   # Controller::step and of the whole program from Reset_Handler, plus the painted stack of
   # a run), no allocator or exception runtime in the image.
   add_executable(m7_firmware_image firmware_image.cpp)
-  target_link_libraries(m7_firmware_image PRIVATE lwr_firmware lwr_board_cortex_m7
-    lwr_firmware_flags)
+  target_link_libraries(m7_firmware_image PRIVATE lwr::firmware lwr::board_cortex_m7
+    lwr::firmware_options)
   target_include_directories(m7_firmware_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME m7_memory_budget
     COMMAND ${LWR_PYTHON} ${LWR_ROOT}/toolchain/memory_report.py
@@ -116,18 +114,16 @@ set(_lwr_replay_duration_E 6.2)
 set(_lwr_replay_args_C 500)
 set(_lwr_replay_args_E 500 stop)
 if(LWR_PLATFORM STREQUAL "host")
-  if(TARGET lwr_sim AND TARGET lwr_sim_cli)
-    add_executable(replay_pack replay_pack.cpp)
-    target_link_libraries(replay_pack PRIVATE lwr_sim)
-    foreach(_sc IN LISTS _lwr_replay_scenarios)
-      add_test(NAME replay_record_${_sc}
-        COMMAND sh -c "$<TARGET_FILE:lwr_sim_cli> run ${LWR_ROOT}/scenarios/${_sc}.toml --out ${LWR_REPLAY_DIR}/sim --replay --no-csv --duration ${_lwr_replay_duration_${_sc}} > /dev/null && $<TARGET_FILE:replay_pack> ${LWR_ROOT}/scenarios/${_sc}.toml ${LWR_REPLAY_DIR}/sim/${_sc}/replay.txt ${LWR_REPLAY_DIR}/${_sc}.pack")
-      set_tests_properties(replay_record_${_sc} PROPERTIES LABELS "targets;replay"
-        FIXTURES_SETUP replay_${_sc} TIMEOUT 300)
-    endforeach()
-  endif()
+  add_executable(replay_pack replay_pack.cpp)
+  target_link_libraries(replay_pack PRIVATE lwr::sim)
+  foreach(_sc IN LISTS _lwr_replay_scenarios)
+    add_test(NAME replay_record_${_sc}
+      COMMAND sh -c "$<TARGET_FILE:lwr_sim_cli> run ${LWR_ROOT}/scenarios/${_sc}.toml --out ${LWR_REPLAY_DIR}/sim --replay --no-csv --duration ${_lwr_replay_duration_${_sc}} > /dev/null && $<TARGET_FILE:replay_pack> ${LWR_ROOT}/scenarios/${_sc}.toml ${LWR_REPLAY_DIR}/sim/${_sc}/replay.txt ${LWR_REPLAY_DIR}/${_sc}.pack")
+    set_tests_properties(replay_record_${_sc} PROPERTIES LABELS "targets;replay"
+      FIXTURES_SETUP replay_${_sc} TIMEOUT 300)
+  endforeach()
 endif()
-lwr_add_target_test(NAME target_replay SOURCES replay_on_target.cpp LIBS lwr_firmware NO_TEST)
+lwr_add_target_test(NAME target_replay SOURCES replay_on_target.cpp LIBS lwr::firmware NO_TEST)
 if(LWR_PLATFORM STREQUAL "host")
   target_compile_definitions(target_replay PRIVATE LWR_REPLAY_EXPECT_BITWISE)
 endif()
@@ -138,7 +134,7 @@ foreach(_sc IN LISTS _lwr_replay_scenarios)
   if(NOT LWR_REPLAY_REQUIRED)
     set_tests_properties(target_replay_${_sc} PROPERTIES SKIP_RETURN_CODE 77)
   endif()
-  if(LWR_PLATFORM STREQUAL "host" AND TARGET replay_pack)
+  if(LWR_PLATFORM STREQUAL "host")
     set_tests_properties(target_replay_${_sc} PROPERTIES FIXTURES_REQUIRED replay_${_sc})
   endif()
 endforeach()
@@ -158,17 +154,16 @@ endif()
 # The 1 kHz loop of the Linux board against the simulator's recorded trace (scenario E,
 # 6.2 s in real time): a HAL backend plays the trace, overruns are counted, injected
 # consecutive overruns must raise the named fault and lead to the backend's brake/hold.
-if((LWR_PLATFORM STREQUAL "host" OR LWR_PLATFORM STREQUAL "aarch64_linux")
-   AND TARGET lwr_hal_linux)
+if(LWR_PLATFORM STREQUAL "host" OR LWR_PLATFORM STREQUAL "aarch64_linux")
   lwr_add_target_test(NAME linux_loop_replay SOURCES linux_loop_replay.cpp
-    LIBS lwr_firmware lwr_hal_linux NO_TEST)
+    LIBS lwr::firmware lwr::hal_linux NO_TEST)
   add_test(NAME linux_loop_replay_E COMMAND linux_loop_replay ${LWR_REPLAY_DIR}/E.pack)
   set_tests_properties(linux_loop_replay_E PROPERTIES LABELS "targets;replay" TIMEOUT 120
     RUN_SERIAL TRUE)
   if(NOT LWR_REPLAY_REQUIRED)
     set_tests_properties(linux_loop_replay_E PROPERTIES SKIP_RETURN_CODE 77)
   endif()
-  if(LWR_PLATFORM STREQUAL "host" AND TARGET replay_pack)
+  if(LWR_PLATFORM STREQUAL "host")
     set_tests_properties(linux_loop_replay_E PROPERTIES FIXTURES_REQUIRED replay_E)
   endif()
 endif()

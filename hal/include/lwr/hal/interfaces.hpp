@@ -12,8 +12,8 @@ namespace lwr::hal {
 
 enum class HalStatus : std::uint8_t {
   kOk = 0,
-  kNoData,          // nothing new this tick (not an error by itself)
-  kNotActive,       // read/write called outside the active state
+  kNoData,     // nothing new this tick (not an error by itself)
+  kNotActive,  // read/write called outside the active state
   kCommunicationError,
   kHardwareFault,
 };

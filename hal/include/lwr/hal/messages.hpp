@@ -22,12 +22,12 @@ enum class ObstacleShape : std::uint8_t { kSphere = 0, kBox = 1, kCapsule = 2 };
 // The obstacle (e.g. a human) as reported by the distance sensor, in the robot base frame.
 struct ObstacleMsg {
   double stamp_s = 0.0;
-  bool valid = false;           // false: no measurement (dropout) this tick
-  bool has_velocity = false;    // velocity_m_s is meaningful
+  bool valid = false;         // false: no measurement (dropout) this tick
+  bool has_velocity = false;  // velocity_m_s is meaningful
   ObstacleShape shape = ObstacleShape::kSphere;
-  Vec3<double> position_m = Vec3<double>::Zero();   // sphere/box centre, capsule segment start
-  Vec3<double> velocity_m_s = Vec3<double>::Zero(); // of the whole obstacle
-  double radius_m = 0.0;                            // sphere, capsule
+  Vec3<double> position_m = Vec3<double>::Zero();      // sphere/box centre, capsule segment start
+  Vec3<double> velocity_m_s = Vec3<double>::Zero();    // of the whole obstacle
+  double radius_m = 0.0;                               // sphere, capsule
   Vec3<double> half_extents_m = Vec3<double>::Zero();  // box (axis-aligned in base frame)
   Vec3<double> segment_end_m = Vec3<double>::Zero();   // capsule segment end
 };

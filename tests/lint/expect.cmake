@@ -1,0 +1,23 @@
+# cmake -DEXPECT=fail|pass [-DMATCH=regex] -P expect.cmake -- COMMAND ARG...
+# Runs COMMAND; the test passes if it exits non-zero (EXPECT=fail) or zero (EXPECT=pass) AND
+# its output matches MATCH (so a fixture is rejected for the right reason, not any reason).
+set(_command)
+set(_after_separator FALSE)
+math(EXPR _last "${CMAKE_ARGC} - 1")
+foreach(_i RANGE ${_last})
+  if(_after_separator)
+    list(APPEND _command "${CMAKE_ARGV${_i}}")
+  elseif(CMAKE_ARGV${_i} STREQUAL "--")
+    set(_after_separator TRUE)
+  endif()
+endforeach()
+execute_process(COMMAND ${_command} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+message("${out}${err}")
+if(EXPECT STREQUAL "fail" AND rc EQUAL 0)
+  message(FATAL_ERROR "expected a failure, the command succeeded: ${_command}")
+elseif(EXPECT STREQUAL "pass" AND NOT rc EQUAL 0)
+  message(FATAL_ERROR "expected success, the command failed (${rc}): ${_command}")
+endif()
+if(DEFINED MATCH AND NOT "${out}${err}" MATCHES "${MATCH}")
+  message(FATAL_ERROR "output does not match '${MATCH}'")
+endif()
