@@ -118,8 +118,8 @@ void nearCallback(void* data, dGeomID o1, dGeomID o2) {
     c.surface.soft_cfm = 1.0 / (kh + cp.damping_N_s_m);
     dJointID j = dJointCreateContact(impl->world, impl->contact_group, &c);
     dJointAttach(j, b1, b2);
-    dJointSetFeedback(j, &impl->feedback[impl->n_contacts]);
-    impl->feedback_arm_side[impl->n_contacts] = 1;
+    dJointSetFeedback(j, &impl->feedback[vectorIndex(impl->n_contacts)]);
+    impl->feedback_arm_side[vectorIndex(impl->n_contacts)] = 1;
     ++impl->n_contacts;
   }
 }
@@ -161,13 +161,13 @@ void OdeWorld::buildBodies() {
   // Zero configuration: link frames from the URDF joint origins (q = 0).
   std::vector<Pose3> link(8);
   for (int i = 0; i < 7; ++i) {
-    const UrdfJoint& j = chain_.joints[i];
-    link[i + 1].R = link[i].R * j.origin_R;
-    link[i + 1].p = link[i].p + link[i].R * j.origin_xyz_m;
+    const UrdfJoint& j = chain_.joints[vectorIndex(i)];
+    link[vectorIndex(i + 1)].R = link[vectorIndex(i)].R * j.origin_R;
+    link[vectorIndex(i + 1)].p = link[vectorIndex(i)].p + link[vectorIndex(i)].R * j.origin_xyz_m;
   }
   m.bodies.resize(7);
   for (int i = 0; i < 7; ++i) {
-    const UrdfInertial& in = chain_.inertials[i + 1];
+    const UrdfInertial& in = chain_.inertials[vectorIndex(i + 1)];
     dBodyID b = dBodyCreate(m.world);
     // ODE requires the body origin at the COM (ode.cpp dBodySetMass): the body frame is the
     // URDF inertial frame, so the URDF tensor is used as is.
@@ -180,23 +180,23 @@ void OdeWorld::buildBodies() {
     dBodySetGyroscopicMode(b, 1);
     dBodySetAutoDisableFlag(b, 0);
     dBodySetDamping(b, 0.0, 0.0);
-    const Eigen::Vector3d p = link[i + 1].p + link[i + 1].R * in.com_m;
+    const Eigen::Vector3d p = link[vectorIndex(i + 1)].p + link[vectorIndex(i + 1)].R * in.com_m;
     dBodySetPosition(b, p.x(), p.y(), p.z());
     dMatrix3 R;
-    toOde(link[i + 1].R * in.com_R, R);
+    toOde(link[vectorIndex(i + 1)].R * in.com_R, R);
     dBodySetRotation(b, R);
-    m.bodies[i] = b;
+    m.bodies[vectorIndex(i)] = b;
   }
   m.hinges.resize(7);
   for (int i = 0; i < 7; ++i) {
-    const UrdfJoint& j = chain_.joints[i];
+    const UrdfJoint& j = chain_.joints[vectorIndex(i)];
     dJointID h = dJointCreateHinge(m.world, nullptr);
     // body1 = child, body2 = parent (0 = world for joint 0): dJointGetHingeAngle is then
     // the child's rotation relative to the parent about the axis (hinge.cpp), i.e. q_i, and
     // dJointAddHingeTorque(+tau) drives the child positively.
-    dJointAttach(h, m.bodies[i], i == 0 ? nullptr : m.bodies[i - 1]);
-    const Eigen::Vector3d a = link[i + 1].p;
-    const Eigen::Vector3d ax = link[i + 1].R * j.axis;
+    dJointAttach(h, m.bodies[vectorIndex(i)], i == 0 ? nullptr : m.bodies[vectorIndex(i - 1)]);
+    const Eigen::Vector3d a = link[vectorIndex(i + 1)].p;
+    const Eigen::Vector3d ax = link[vectorIndex(i + 1)].R * j.axis;
     dJointSetHingeAnchor(h, a.x(), a.y(), a.z());
     dJointSetHingeAxis(h, ax.x(), ax.y(), ax.z());
     if (cfg_.joint_stops) {
@@ -204,7 +204,7 @@ void OdeWorld::buildBodies() {
       dJointSetHingeParam(h, dParamHiStop, j.upper_rad);
       dJointSetHingeParam(h, dParamBounce, 0.0);
     }
-    m.hinges[i] = h;
+    m.hinges[vectorIndex(i)] = h;
   }
   // Arm collision geometry.
   auto attach = [&](dGeomID g, int link_idx, const Eigen::Vector3d& c_link,
@@ -215,8 +215,8 @@ void OdeWorld::buildBodies() {
       toOde(R_link, R);
       dGeomSetRotation(g, R);
     } else {
-      const UrdfInertial& in = chain_.inertials[link_idx];
-      dGeomSetBody(g, m.bodies[link_idx - 1]);
+      const UrdfInertial& in = chain_.inertials[vectorIndex(link_idx)];
+      dGeomSetBody(g, m.bodies[vectorIndex(link_idx - 1)]);
       const Eigen::Vector3d cb = in.com_R.transpose() * (c_link - in.com_m);
       dGeomSetOffsetPosition(g, cb.x(), cb.y(), cb.z());
       dMatrix3 R;
@@ -274,36 +274,36 @@ void OdeWorld::setState(const Vec7d& q, const Vec7d& qd) {
   std::vector<Pose3> link(8);
   std::vector<Eigen::Vector3d> axis_w(7), anchor_w(7);
   for (int i = 0; i < 7; ++i) {
-    const UrdfJoint& j = chain_.joints[i];
-    const Eigen::Matrix3d Rj = link[i].R * j.origin_R;
-    anchor_w[i] = link[i].p + link[i].R * j.origin_xyz_m;
-    axis_w[i] = Rj * j.axis;
-    link[i + 1].R = Rj * Eigen::AngleAxisd(q[i], j.axis).toRotationMatrix();
-    link[i + 1].p = anchor_w[i];
+    const UrdfJoint& j = chain_.joints[vectorIndex(i)];
+    const Eigen::Matrix3d Rj = link[vectorIndex(i)].R * j.origin_R;
+    anchor_w[vectorIndex(i)] = link[vectorIndex(i)].p + link[vectorIndex(i)].R * j.origin_xyz_m;
+    axis_w[vectorIndex(i)] = Rj * j.axis;
+    link[vectorIndex(i + 1)].R = Rj * Eigen::AngleAxisd(q[i], j.axis).toRotationMatrix();
+    link[vectorIndex(i + 1)].p = anchor_w[vectorIndex(i)];
   }
   for (int i = 0; i < 7; ++i) {
-    const UrdfInertial& in = chain_.inertials[i + 1];
-    const Eigen::Vector3d c = link[i + 1].p + link[i + 1].R * in.com_m;
+    const UrdfInertial& in = chain_.inertials[vectorIndex(i + 1)];
+    const Eigen::Vector3d c = link[vectorIndex(i + 1)].p + link[vectorIndex(i + 1)].R * in.com_m;
     Eigen::Vector3d w = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
     for (int j = 0; j <= i; ++j) {
-      w += axis_w[j] * qd[j];
-      v += axis_w[j].cross(c - anchor_w[j]) * qd[j];
+      w += axis_w[vectorIndex(j)] * qd[j];
+      v += axis_w[vectorIndex(j)].cross(c - anchor_w[vectorIndex(j)]) * qd[j];
     }
-    dBodySetPosition(m.bodies[i], c.x(), c.y(), c.z());
+    dBodySetPosition(m.bodies[vectorIndex(i)], c.x(), c.y(), c.z());
     dMatrix3 R;
-    toOde(link[i + 1].R * in.com_R, R);
-    dBodySetRotation(m.bodies[i], R);
-    dBodySetLinearVel(m.bodies[i], v.x(), v.y(), v.z());
-    dBodySetAngularVel(m.bodies[i], w.x(), w.y(), w.z());
-    dBodySetForce(m.bodies[i], 0, 0, 0);
-    dBodySetTorque(m.bodies[i], 0, 0, 0);
+    toOde(link[vectorIndex(i + 1)].R * in.com_R, R);
+    dBodySetRotation(m.bodies[vectorIndex(i)], R);
+    dBodySetLinearVel(m.bodies[vectorIndex(i)], v.x(), v.y(), v.z());
+    dBodySetAngularVel(m.bodies[vectorIndex(i)], w.x(), w.y(), w.z());
+    dBodySetForce(m.bodies[vectorIndex(i)], 0, 0, 0);
+    dBodySetTorque(m.bodies[vectorIndex(i)], 0, 0, 0);
   }
 }
 
 void OdeWorld::collideAndStep(const Vec7d& tau, double h) {
   Impl& m = *impl_;
   updateObstacles(time_s_);
-  for (int i = 0; i < 7; ++i) dJointAddHingeTorque(m.hinges[i], tau[i]);
+  for (int i = 0; i < 7; ++i) dJointAddHingeTorque(m.hinges[vectorIndex(i)], tau[i]);
   m.n_contacts = 0;
   m.h = h;
   dSpaceCollide2(reinterpret_cast<dGeomID>(m.arm_space), reinterpret_cast<dGeomID>(m.obs_space), &m,
@@ -311,7 +311,7 @@ void OdeWorld::collideAndStep(const Vec7d& tau, double h) {
   dWorldStep(m.world, h);
   Eigen::Vector3d f = Eigen::Vector3d::Zero();
   for (int i = 0; i < m.n_contacts; ++i) {
-    const dJointFeedback& fb = m.feedback[i];
+    const dJointFeedback& fb = m.feedback[vectorIndex(i)];
     // Force applied by the contact on the arm's body (body1: the arm geom comes first).
     f += Eigen::Vector3d(fb.f1[0], fb.f1[1], fb.f1[2]);
   }
@@ -342,20 +342,20 @@ void OdeWorld::stepOnce(const Vec7d& tau_Nm, double h_s) {
 
 Vec7d OdeWorld::q() const {
   Vec7d q;
-  for (int i = 0; i < 7; ++i) q[i] = dJointGetHingeAngle(impl_->hinges[i]);
+  for (int i = 0; i < 7; ++i) q[i] = dJointGetHingeAngle(impl_->hinges[vectorIndex(i)]);
   return q;
 }
 
 Vec7d OdeWorld::qd() const {
   Vec7d qd;
-  for (int i = 0; i < 7; ++i) qd[i] = dJointGetHingeAngleRate(impl_->hinges[i]);
+  for (int i = 0; i < 7; ++i) qd[i] = dJointGetHingeAngleRate(impl_->hinges[vectorIndex(i)]);
   return qd;
 }
 
 Pose3 OdeWorld::linkPose(int link) const {
   if (link <= 0) return Pose3{};
-  const UrdfInertial& in = chain_.inertials[link];
-  dBodyID b = impl_->bodies[link - 1];
+  const UrdfInertial& in = chain_.inertials[vectorIndex(link)];
+  dBodyID b = impl_->bodies[vectorIndex(link - 1)];
   const dReal* p = dBodyGetPosition(b);
   const Eigen::Matrix3d Rb = fromOde(dBodyGetRotation(b));
   Pose3 out;
@@ -366,18 +366,18 @@ Pose3 OdeWorld::linkPose(int link) const {
 
 Eigen::Vector3d OdeWorld::pointVelocity(int link, const Eigen::Vector3d& p_link_m) const {
   if (link <= 0) return Eigen::Vector3d::Zero();
-  const UrdfInertial& in = chain_.inertials[link];
+  const UrdfInertial& in = chain_.inertials[vectorIndex(link)];
   const Eigen::Vector3d pb = in.com_R.transpose() * (p_link_m - in.com_m);
   dVector3 v;
-  dBodyGetRelPointVel(impl_->bodies[link - 1], pb.x(), pb.y(), pb.z(), v);
+  dBodyGetRelPointVel(impl_->bodies[vectorIndex(link - 1)], pb.x(), pb.y(), pb.z(), v);
   return Eigen::Vector3d(v[0], v[1], v[2]);
 }
 
 double OdeWorld::kineticEnergyJ() const {
   double e = 0.0;
   for (int i = 0; i < 7; ++i) {
-    dBodyID b = impl_->bodies[i];
-    const UrdfInertial& in = chain_.inertials[i + 1];
+    dBodyID b = impl_->bodies[vectorIndex(i)];
+    const UrdfInertial& in = chain_.inertials[vectorIndex(i + 1)];
     const dReal* v = dBodyGetLinearVel(b);
     const dReal* w = dBodyGetAngularVel(b);
     const Eigen::Vector3d vv(v[0], v[1], v[2]), ww(w[0], w[1], w[2]);
@@ -391,8 +391,9 @@ double OdeWorld::kineticEnergyJ() const {
 double OdeWorld::potentialEnergyJ() const {
   double e = 0.0;
   for (int i = 0; i < 7; ++i) {
-    const dReal* p = dBodyGetPosition(impl_->bodies[i]);
-    e -= chain_.inertials[i + 1].mass_kg * cfg_.gravity_m_s2.dot(Eigen::Vector3d(p[0], p[1], p[2]));
+    const dReal* p = dBodyGetPosition(impl_->bodies[vectorIndex(i)]);
+    e -= chain_.inertials[vectorIndex(i + 1)].mass_kg *
+         cfg_.gravity_m_s2.dot(Eigen::Vector3d(p[0], p[1], p[2]));
   }
   return e;
 }

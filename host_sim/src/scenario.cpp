@@ -18,7 +18,7 @@ bool isObstacleTable(const std::string& name) {
 Vec7d vec7(const TomlReader& r, const std::string& key) {
   const std::vector<double> v = r.numbers(key, 7);
   Vec7d out;
-  for (int i = 0; i < 7; ++i) out[i] = v[i];
+  for (int i = 0; i < 7; ++i) out[i] = v[vectorIndex(i)];
   return out;
 }
 

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,6 +18,10 @@
 #include "lwr/sim/urdf.hpp"
 
 namespace lwr::sim {
+
+// Position in a std::vector of a link, joint, body or obstacle number: the plant counts with
+// int like the URDF and the scenario files (the numbers are never negative).
+inline std::size_t vectorIndex(int i) { return static_cast<std::size_t>(i); }
 
 using Vec7d = Eigen::Matrix<double, 7, 1>;
 
@@ -96,9 +101,13 @@ class OdeWorld {
   // World velocity of a point fixed in a link (coordinates in the link frame).
   Eigen::Vector3d pointVelocity(int link, const Eigen::Vector3d& p_link_m) const;
   int numObstacles() const { return static_cast<int>(cfg_.obstacles.size()); }
-  const ObstacleSpec& obstacle(int k) const { return cfg_.obstacles[k]; }
-  Eigen::Vector3d obstaclePosition(int k) const { return cfg_.obstacles[k].positionAt(time_s_); }
-  Eigen::Vector3d obstacleVelocity(int k) const { return cfg_.obstacles[k].velocityAt(time_s_); }
+  const ObstacleSpec& obstacle(int k) const { return cfg_.obstacles[vectorIndex(k)]; }
+  Eigen::Vector3d obstaclePosition(int k) const {
+    return cfg_.obstacles[vectorIndex(k)].positionAt(time_s_);
+  }
+  Eigen::Vector3d obstacleVelocity(int k) const {
+    return cfg_.obstacles[vectorIndex(k)].velocityAt(time_s_);
+  }
 
   // Contact measurement of the last step(): max over its substeps of the norm of the total
   // contact force on the arm (from dJointFeedback), and the number of contact points.
