@@ -15,6 +15,7 @@ PKGS=(
   g++-aarch64-linux-gnu    # 64-bit Arm Linux board
   qemu-system-arm qemu-user # emulators for the cross-built tests
   clang libclang-rt-14-dev # libFuzzer and sanitizers
+  clang-format-14 clang-tidy-14  # lint step (scripts/lint.sh)
 )
 missing=()
 for p in "${PKGS[@]}"; do
