@@ -1,4 +1,4 @@
-# ASan + UBSan build (LWR_SANITIZE=ON, preset host-asan; issue 7 "sanitizer builds").
+# ASan + UBSan build (LWR_SANITIZE=ON, preset host-asan).
 #
 # include() this before the targets are defined: every translation unit of the project
 # (firmware, HAL, simulator, tools, tests) is compiled and linked with the sanitizers.

@@ -6,8 +6,9 @@
 #           "GENERATED ... DO NOT EDIT"; their generator owns the layout);
 #   tidy    clang-tidy 14 (the repository's .clang-tidy: every function <= 80 lines and
 #           cognitive complexity <= 40) on the firmware and HAL translation units, with the
-#           compile commands of a configure-only host build (build/lint); headers under
-#           firmware/ and hal/ are checked through the translation units that include them.
+#           compile commands of configure-only host and Cortex-M7 builds (build/lint/, the
+#           units listed by scripts/lint_units.py); headers under firmware/ and hal/ are
+#           checked through the translation units that include them.
 #
 #   scripts/lint.sh                    both steps on the repository
 #   scripts/lint.sh --format FILE...   the format step on the given files
@@ -21,7 +22,7 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 CLANG_FORMAT=${CLANG_FORMAT:-clang-format-14}
 CLANG_TIDY=${CLANG_TIDY:-clang-tidy-14}
 JOBS=${LINT_JOBS:-2}
-LINT_BUILD_DIR=${LINT_BUILD_DIR:-$ROOT/build/lint}
+LINT_BUILD_DIR=${LINT_BUILD_DIR:-$ROOT/build/lint}  # configure-only builds
 
 need() {
   command -v "$1" >/dev/null || { echo "lint: $1 not found (apt-get install ${1})" >&2; exit 2; }
@@ -101,33 +102,44 @@ tidy_files() {
   return $rc
 }
 
-tidy_repository() {
-  need "$CLANG_TIDY"
-  # Configure only (no build): the compile commands of the host firmware and HAL.
-  if ! cmake -S "$ROOT" -B "$LINT_BUILD_DIR" -DLWR_PLATFORM=host -DCMAKE_BUILD_TYPE=Release \
-      -DLWR_BUILD_TESTS=OFF -DLWR_BUILD_TOOLS=OFF -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
-      > "$LINT_BUILD_DIR.configure.log" 2>&1; then
-    cat "$LINT_BUILD_DIR.configure.log"
-    echo "tidy: configuring $LINT_BUILD_DIR failed"
+# configure_only NAME [cmake args]: configures $LINT_BUILD_DIR/NAME (no build).
+configure_only() {
+  local name=$1
+  shift
+  mkdir -p "$LINT_BUILD_DIR"
+  if ! cmake -S "$ROOT" -B "$LINT_BUILD_DIR/$name" -DCMAKE_BUILD_TYPE=Release \
+      -DLWR_BUILD_TESTS=OFF -DLWR_BUILD_TOOLS=OFF -DCMAKE_EXPORT_COMPILE_COMMANDS=ON "$@" \
+      > "$LINT_BUILD_DIR/$name.configure.log" 2>&1; then
+    cat "$LINT_BUILD_DIR/$name.configure.log"
+    echo "tidy: configuring $LINT_BUILD_DIR/$name failed"
     return 1
   fi
+}
+
+tidy_repository() {
+  need "$CLANG_TIDY"
+  # The host build gives the firmware and hal/linux units; the Cortex-M7 build (when its
+  # cross compiler is installed) the board package, parsed by clang for arm-none-eabi with
+  # the cross compiler's system headers.
+  configure_only host -DLWR_PLATFORM=host || return 1
+  local m7_db=""
+  if command -v arm-none-eabi-g++ >/dev/null; then
+    configure_only cortex-m7 -DCMAKE_TOOLCHAIN_FILE="$ROOT/toolchain/arm-none-eabi-cortex-m7.cmake" ||
+      return 1
+    m7_db=$LINT_BUILD_DIR/cortex-m7/compile_commands.json
+  else
+    echo "tidy: arm-none-eabi-g++ not found, hal/cortex_m7 not checked"
+  fi
   local units
-  units=$(/usr/bin/python3 - "$LINT_BUILD_DIR/compile_commands.json" "$ROOT" <<'EOF'
-import json, os, sys
-root = sys.argv[2]
-files = {os.path.realpath(os.path.join(e["directory"], e["file"])) for e in json.load(open(sys.argv[1]))}
-for f in sorted(files):
-    rel = os.path.relpath(f, root)
-    if rel.startswith(("firmware/", "hal/")):
-        print(f)
-EOF
-  )
+  units=$(/usr/bin/python3 "$ROOT/scripts/lint_units.py" "$ROOT" "$LINT_BUILD_DIR" \
+    "$LINT_BUILD_DIR/host/compile_commands.json" "$m7_db") || return 1
   local log
   log=$(mktemp)
-  echo "tidy: $(echo "$units" | wc -w) translation units of firmware/ and hal/"
+  echo "tidy: $(echo "$units" | grep -c .) translation units of firmware/ and hal/"
   # shellcheck disable=SC2016
-  echo "$units" | xargs -r -P "$JOBS" -I{} bash -c 'tidy_run "$1" -p "$2" > "$3.$(basename "$1").log"' _ {} \
-    "$LINT_BUILD_DIR" "$log"
+  echo "$units" | xargs -r -P "$JOBS" -L 1 bash -c \
+    'tidy_run "$3" -p "$2" > "$1.$(echo "$2$3" | md5sum | cut -c1-12).log"' _ "$log" ||
+    true
   cat "$log".*.log > "$log" 2>/dev/null
   rm -f "$log".*.log
   tidy_report "$log"

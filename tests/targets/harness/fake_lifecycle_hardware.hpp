@@ -26,6 +26,8 @@ class FakeLifecycleHardware : public hal::RobotHardware {
   hal::LifecycleState state() const override { return state_; }
 
  protected:
+  // Like hal::RobotHardware's: never deleted through a base pointer (-Wnon-virtual-dtor).
+  ~FakeLifecycleHardware() = default;
   bool active() const { return state_ == hal::LifecycleState::kActive; }
 
  private:

@@ -40,7 +40,8 @@ void metricUint(const char* name, unsigned long long value);
 
 }  // namespace lwr::tt
 
+// `? true : false` converts like an if condition without a cast (-Wuseless-cast on bools).
 #define LWR_TT_CHECK(...) \
-  ::lwr::tt::check(static_cast<bool>(__VA_ARGS__), #__VA_ARGS__, __FILE__, __LINE__)
+  ::lwr::tt::check((__VA_ARGS__) ? true : false, #__VA_ARGS__, __FILE__, __LINE__)
 #define LWR_TT_NEAR(actual, expected, tol) \
   ::lwr::tt::checkNear((actual), (expected), (tol), #actual, #expected, __FILE__, __LINE__)
