@@ -21,7 +21,8 @@ set_property(CACHE LWR_PLATFORM PROPERTY STRINGS host aarch64_linux cortex_m7)
 option(LWR_SANITIZE "Build everything with ASan + UBSan (host only)" OFF)
 option(LWR_BUILD_TESTS "Build the tests (tests/<area>/) and register them with CTest" ON)
 option(LWR_BUILD_TOOLS "Build the host tools (tools/<name>/)" ON)
-# -Werror on the firmware and HAL targets (cmake/Warnings.cmake).
+# -Werror on the firmware and HAL targets (lwr::werror, cmake/Warnings.cmake); every other
+# target reports the same warnings without failing.
 option(LWR_WERROR "Warnings are errors in the firmware and HAL targets" OFF)
 # Benchmarks are not tests (timings are not pass/fail): the sanitizer preset switches them
 # off to keep its CI build short; nothing CTest runs depends on them.
