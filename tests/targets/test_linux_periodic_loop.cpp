@@ -99,6 +99,28 @@ TEST(LinuxPeriodicLoop, OverrunSkipsMissedDeadlinesAndKeepsTheGrid) {
   EXPECT_EQ(stats.fault_flags, rt::kLoopFaultNone);  // one overrun is counted, not a fault
 }
 
+// The boundary of the shared convention (hal/deadline_grid.hpp: missed when now > deadline):
+// a step of exactly one period ends ON the next deadline (on time); a step of exactly two
+// periods has passed one deadline and ends on the following one, released at once.
+TEST(LinuxPeriodicLoop, StepEndingExactlyOnADeadlineIsOnTime) {
+  FakeClock clock;
+  Script s;
+  s.clock = &clock;
+  s.step_ns = {kMs, 2 * kMs, 100'000};
+  rt::LoopConfig config;
+  config.max_ticks = 4;
+  const std::int64_t t0 = clock.t;
+  const rt::LoopStats stats = rt::runPeriodicLoop(clock, config, scriptedStep, &s);
+  ASSERT_EQ(s.seen.size(), 4U);
+  EXPECT_EQ(s.seen[1].missed_before, 0U);  // step 0 ended at 2 ms exactly
+  EXPECT_EQ(s.seen[1].deadline_ns, t0 + 2 * kMs);
+  EXPECT_EQ(s.seen[2].missed_before, 1U);  // step 1 ended at 4 ms: 3 ms passed, 4 ms is now
+  EXPECT_EQ(s.seen[2].deadline_ns, t0 + 4 * kMs);
+  EXPECT_EQ(s.seen[2].wake_ns, t0 + 4 * kMs);
+  EXPECT_EQ(stats.overruns, 1U);
+  EXPECT_EQ(stats.missed_deadlines, 1U);
+}
+
 TEST(LinuxPeriodicLoop, ConsecutiveOverrunsRaiseTheNamedFault) {
   FakeClock clock;
   Script s;

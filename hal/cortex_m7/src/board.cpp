@@ -101,25 +101,13 @@ std::size_t stackHighWaterBytes() {
 }
 
 TimerTickSource::TimerTickSource(std::uint32_t period_us)
-    : period_counts_(static_cast<std::uint64_t>(period_us) * (kSysclkHz / 1'000'000U)) {}
+    : grid_(static_cast<std::uint64_t>(period_us) * (kSysclkHz / 1'000'000U)) {}
 
 hal::HalStatus TimerTickSource::waitNextTick(std::uint32_t& missed_ticks) {
-  missed_ticks = 0;
-  std::uint64_t now = elapsedCounts();
-  if (!started_) {
-    started_ = true;
-    next_deadline_ = now + period_counts_;
+  const hal::GridRelease release = grid_.nextRelease(elapsedCounts());
+  missed_ticks = release.missed;
+  while (elapsedCounts() < release.deadline) {
   }
-  if (now >= next_deadline_) {
-    // Overrun: every deadline at or before `now` is missed; keep the absolute grid.
-    const std::uint64_t late = (now - next_deadline_) / period_counts_ + 1U;
-    missed_ticks = late > 0xFFFFFFFFU ? 0xFFFFFFFFU : static_cast<std::uint32_t>(late);
-    next_deadline_ += late * period_counts_;
-  }
-  while (now < next_deadline_) {
-    now = elapsedCounts();
-  }
-  next_deadline_ += period_counts_;
   return hal::HalStatus::kOk;
 }
 

@@ -12,6 +12,11 @@ namespace {
 
 constexpr std::int64_t kNsPerS = 1'000'000'000;
 
+// CLOCK_MONOTONIC is never negative; a failed read (0) or a negative fake stays at 0.
+std::uint64_t toGridTime(std::int64_t now_ns) {
+  return now_ns > 0 ? static_cast<std::uint64_t>(now_ns) : 0u;
+}
+
 }  // namespace
 
 std::int64_t PosixMonotonicClock::nowNs() {
@@ -71,29 +76,20 @@ void releaseRealtime() {
 }
 
 PeriodicTickSource::PeriodicTickSource(MonotonicClock& clock, std::int64_t period_ns)
-    : clock_(clock), period_ns_(period_ns > 0 ? period_ns : 1'000'000) {}
+    : clock_(clock),
+      period_ns_(period_ns > 0 ? period_ns : 1'000'000),
+      grid_(static_cast<std::uint64_t>(period_ns_)) {}
 
 hal::HalStatus PeriodicTickSource::waitNextTick(std::uint32_t& missed_ticks) {
-  missed_ticks = 0;
-  std::int64_t now = clock_.nowNs();
-  if (!started_) {
-    started_ = true;
-    next_deadline_ns_ = now + period_ns_;
-    last_.index = 0;
-  } else {
-    ++last_.index;
-  }
-  if (now > next_deadline_ns_) {
-    // Overrun: the grid points up to `now` are gone; skip to the next future one.
-    const std::int64_t late = (now - next_deadline_ns_) / period_ns_ + 1;
-    missed_ticks = late > 0xFFFFFFFF ? 0xFFFFFFFFU : static_cast<std::uint32_t>(late);
-    next_deadline_ns_ += late * period_ns_;
-  }
-  const bool slept = clock_.sleepUntilNs(next_deadline_ns_);
-  last_.deadline_ns = next_deadline_ns_;
+  const hal::GridRelease release = grid_.nextRelease(toGridTime(clock_.nowNs()));
+  last_.index = started_ ? last_.index + 1 : 0;
+  started_ = true;
+  missed_ticks = release.missed;
+  const std::int64_t deadline_ns = static_cast<std::int64_t>(release.deadline);
+  const bool slept = clock_.sleepUntilNs(deadline_ns);
+  last_.deadline_ns = deadline_ns;
   last_.wake_ns = clock_.nowNs();
   last_.missed_before = missed_ticks;
-  next_deadline_ns_ += period_ns_;
   return slept ? hal::HalStatus::kOk : hal::HalStatus::kHardwareFault;
 }
 

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "lwr/hal/deadline_grid.hpp"
 #include "lwr/hal/interfaces.hpp"
 
 namespace lwr::hal::cortex_m7 {
@@ -78,9 +79,10 @@ class StackProbe {
 // ---- 1 kHz tick source (free-running timer, absolute deadlines) ----
 //
 // waitNextTick() spins (no interrupts, no sleep) until the next absolute deadline
-// t_k = t_0 + k * period on the instruction counter's timer, so a late step never shifts
-// later deadlines; deadlines already passed on entry are reported as missed ticks and
-// skipped. Under -icount the period is in emulated time (1 ms = 1e6 instructions).
+// t_k = t_0 + k * period on the instruction counter's timer (hal/deadline_grid.hpp, shared
+// with the Linux board), so a late step never shifts later deadlines; deadlines already
+// passed on entry (now > deadline) are reported as missed ticks and skipped. Under -icount
+// the period is in emulated time (1 ms = 1e6 instructions).
 class TimerTickSource final : public hal::TickSource {
  public:
   explicit TimerTickSource(std::uint32_t period_us = 1000);
@@ -88,9 +90,7 @@ class TimerTickSource final : public hal::TickSource {
   [[nodiscard]] double nowSeconds() const override;
 
  private:
-  std::uint64_t period_counts_ = 0;
-  std::uint64_t next_deadline_ = 0;  // timer counts since instructionCounterStart()
-  bool started_ = false;
+  hal::DeadlineGrid grid_;  // timer counts since instructionCounterStart()
 };
 
 }  // namespace lwr::hal::cortex_m7

@@ -1,11 +1,14 @@
 // The 1 kHz periodic loop of the Linux control board (PREEMPT_RT, DESIGN sections 3-4).
 //
-// - Absolute deadlines: t_k = t_0 + k * period, slept to with
-//   clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME); a late tick never shifts the grid.
-// - A step that runs past the next deadline is an overrun: the deadlines it covered are
-//   counted as missed and skipped (the loop waits for the next future grid point instead
-//   of bursting to catch up), and `overrun_fault_threshold` consecutive overruns raise the
-//   named fault kLoopFaultDeadlineOverrun (the application then commands a safe stop).
+// - Absolute deadlines: t_k = t_0 + k * period (hal/deadline_grid.hpp, shared with the
+//   Cortex-M7 board), slept to with clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME); a late
+//   tick never shifts the grid.
+// - A step that runs past the next deadline is an overrun: the deadlines it covered
+//   (deadlinePassed: now > deadline) are counted as missed and skipped (the loop waits for
+//   the next future grid point instead of bursting to catch up), and
+//   `overrun_fault_threshold` consecutive overruns raise the named fault
+//   kLoopFaultDeadlineOverrun (the application loop's own overrun count then commands the
+//   safe stop, lwr/app/application_loop.hpp).
 // - Real-time setup (SCHED_FIFO, mlockall) is requested and reported; when not permitted
 //   (no CAP_SYS_NICE / RLIMIT_MEMLOCK, e.g. under qemu-aarch64 or in CI) the loop still
 //   runs with the normal scheduler and says so.
@@ -16,6 +19,7 @@
 
 #include <cstdint>
 
+#include "lwr/hal/deadline_grid.hpp"
 #include "lwr/hal/interfaces.hpp"
 
 namespace lwr::hal::linux_rt {
@@ -100,7 +104,7 @@ class PeriodicTickSource final : public hal::TickSource {
  private:
   MonotonicClock& clock_;
   std::int64_t period_ns_;
-  std::int64_t next_deadline_ns_ = 0;
+  hal::DeadlineGrid grid_;  // t_k = t_0 + k * period_ns, the shared convention
   bool started_ = false;
   TickInfo last_{};
 };
