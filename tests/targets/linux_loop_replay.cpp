@@ -1,19 +1,21 @@
 // The 1 kHz loop of the Linux control board (hal/linux, issue 6) run for real: the
 // simulator's recorded trace (a replay pack, replay_format.hpp) is played by a HAL backend
 // (TraceHardware: readJointState/readObstacle return the recorded inputs of tick k,
-// writeTorque compares the command with the host's torques), and the firmware step runs
-// once per tick of runPeriodicLoop on CLOCK_MONOTONIC absolute deadlines. Under
+// writeTorque compares the command with the host's torques), and the firmware's application
+// loop (lwr/app/application_loop.hpp: read -> Controller::step -> write) runs one tick per
+// tick of runPeriodicLoop on CLOCK_MONOTONIC absolute deadlines. Under
 // qemu-aarch64 (and in CI) SCHED_FIFO and mlockall are normally not permitted: the program
 // reports what was granted and runs anyway.
 //
 // Phase 1, the trace: every tick runs (the loop never drops a tick, it skips grid points),
 // torques match the host's within 1e-9 relative and status/faults exactly; overruns and
 // missed deadlines are counted and reported (METRIC), not failed: an emulator on a shared
-// machine is not a real-time platform.
-// Phase 2, reaction: 3 consecutive injected 2.5 ms steps must raise
-// kLoopFaultDeadlineOverrun, stop the loop (stop_on_fault) and the application then
-// deactivates the backend (RobotHardware::deactivate = brake / hold): no torque is written
-// after the fault.
+// machine is not a real-time platform (the application loop counts them, no safe stop).
+// Phase 2, reaction: 3 consecutive injected 2.5 ms steps must raise the named faults
+// (kLoopFaultDeadlineOverrun of the periodic loop, kAppRepeatedOverruns of the application
+// loop), and the application loop's safe stop deactivates the backend
+// (RobotHardware::deactivate = brake / hold) and ends the loop: no torque is written after
+// the fault.
 //   linux_loop_replay PACK   (exit 77 = pack missing)
 #include <algorithm>
 #include <cmath>
@@ -25,6 +27,7 @@
 
 #include "harness/fake_lifecycle_hardware.hpp"
 #include "harness/target_test.hpp"
+#include "lwr/app/application_loop.hpp"
 #include "lwr/hal/linux/periodic_loop.hpp"
 #include "replay_format.hpp"
 
@@ -33,6 +36,7 @@ namespace {
 namespace tgt = lwr::targets;
 namespace hal = lwr::hal;
 namespace rt = lwr::hal::linux_rt;
+namespace app = lwr::app;
 
 // Plays the trace: tick `k` is the record the loop is at.
 class TraceHardware final : public lwr::targets::FakeLifecycleHardware {
@@ -86,7 +90,7 @@ class TraceHardware final : public lwr::targets::FakeLifecycleHardware {
 
 struct App {
   TraceHardware* hw = nullptr;
-  lwr::control::Controller* ctrl = nullptr;
+  app::ApplicationLoop* loop = nullptr;
   std::size_t limit = 0;       // ticks to play
   std::size_t slow_from = 0;   // phase 2: injected 2.5 ms steps from this tick ...
   std::size_t slow_count = 0;  // ... for this many ticks
@@ -108,17 +112,9 @@ bool appStep(void* context, const rt::TickInfo& tick, std::uint32_t fault_flags)
     a.first_fault_tick = static_cast<std::uint32_t>(tick.index);
   }
   if (a.hw->index() >= a.limit) return false;
-  hal::JointStateMsg js;
-  hal::ObstacleMsg ob;
-  hal::TorqueCommandMsg cmd;
-  lwr::control::StepReport report;
-  if (a.hw->readJointState(js) != hal::HalStatus::kOk ||
-      a.hw->readObstacle(ob) != hal::HalStatus::kOk) {
-    a.io_error = true;
-    return false;
-  }
-  a.ctrl->step(js, ob, a.hw->nowS(), cmd, report);
-  if (a.hw->writeTorque(cmd) != hal::HalStatus::kOk) {
+  const app::TickResult r = a.loop->tick(app::TickTiming{a.hw->nowS(), tick.missed_before});
+  if (a.loop->state() == app::AppState::kSafeStopped) return false;  // braking: leave the loop
+  if (!r.written || (r.faults & ~app::kAppDeadlineOverrun) != 0U) {
     a.io_error = true;
     return false;
   }
@@ -174,11 +170,14 @@ int main(int argc, char** argv) {
   // Phase 1: the whole trace on the 1 kHz grid.
   {
     TraceHardware hw(records);
-    LWR_TT_CHECK(lwr::ok(g_ctrl.configure(cfg, traj)));
-    LWR_TT_CHECK(hw.configure() == hal::HalStatus::kOk && hw.activate() == hal::HalStatus::kOk);
+    app::ApplicationLoopConfig count_only;
+    count_only.overrun_safe_stop_count = 0;  // an emulator overruns: count, do not stop
+    app::ApplicationLoop loop(g_ctrl, hw, count_only);
+    LWR_TT_CHECK(loop.configure(cfg, traj) == app::AppStatus::kOk);
+    LWR_TT_CHECK(loop.activate() == app::AppStatus::kOk);
     App app;
     app.hw = &hw;
-    app.ctrl = &g_ctrl;
+    app.loop = &loop;
     app.limit = hw.ticks();
     rt::PosixMonotonicClock clock;
     rt::LoopConfig lc;  // 1 kHz, fault after 3 consecutive overruns, keep running
@@ -193,6 +192,8 @@ int main(int argc, char** argv) {
     LWR_TT_CHECK(hw.status_mismatch == 0U && hw.fault_mismatch == 0U);
     LWR_TT_CHECK(st.missed_deadlines >= st.overruns);
     LWR_TT_CHECK((st.fault_flags & rt::kLoopFaultClockError) == 0U);
+    LWR_TT_CHECK((loop.latchedFaults() & ~app::kAppDeadlineOverrun) == 0U);
+    LWR_TT_CHECK(loop.deactivate() == app::AppStatus::kOk);
     // The grid holds: ticks + skipped grid points = elapsed periods (within 2 of rounding).
     const double periods = wall_s * 1e3;
     LWR_TT_CHECK(static_cast<double>(st.ticks + st.missed_deadlines) <= periods + 2.0);
@@ -211,23 +212,23 @@ int main(int argc, char** argv) {
   // Phase 2: injected consecutive overruns -> named fault -> loop stops -> backend brakes.
   {
     TraceHardware hw(records);
-    LWR_TT_CHECK(lwr::ok(g_ctrl.configure(cfg, traj)));
-    g_ctrl.reset();
-    LWR_TT_CHECK(hw.configure() == hal::HalStatus::kOk && hw.activate() == hal::HalStatus::kOk);
+    app::ApplicationLoop loop(g_ctrl, hw);  // 3 consecutive overruns -> safe stop
+    LWR_TT_CHECK(loop.configure(cfg, traj) == app::AppStatus::kOk);
+    LWR_TT_CHECK(loop.activate() == app::AppStatus::kOk);
     App app;
     app.hw = &hw;
-    app.ctrl = &g_ctrl;
+    app.loop = &loop;
     app.limit = std::min<std::size_t>(hw.ticks(), 400);
     app.slow_from = 100;
     app.slow_count = 5;
     rt::PosixMonotonicClock clock;
-    rt::LoopConfig lc;
-    lc.stop_on_fault = true;
+    rt::LoopConfig lc;  // same threshold (3); the application loop's safe stop ends it
     const rt::LoopStats st = rt::runPeriodicLoop(clock, lc, appStep, &app);
-    if ((st.fault_flags & rt::kLoopFaultDeadlineOverrun) != 0U) {
-      LWR_TT_CHECK(hw.deactivate() == hal::HalStatus::kOk);  // safe behaviour: brake / hold
-    }
+    LWR_TT_CHECK(!app.io_error);
     LWR_TT_CHECK((st.fault_flags & rt::kLoopFaultDeadlineOverrun) != 0U);
+    LWR_TT_CHECK((loop.latchedFaults() & app::kAppRepeatedOverruns) != 0U);
+    LWR_TT_CHECK((loop.latchedFaults() & app::kAppSafeStopFailed) == 0U);
+    LWR_TT_CHECK(loop.state() == app::AppState::kSafeStopped);
     LWR_TT_CHECK(st.overruns >= 3U && st.max_consecutive_overruns >= 3U);
     LWR_TT_CHECK(st.missed_deadlines >= 2U * 3U);  // each 2.5 ms step skips >= 2 grid points
     // Stopped at the fault, well before the end of the played window, within the 5 slow
@@ -239,6 +240,7 @@ int main(int argc, char** argv) {
     LWR_TT_CHECK(hw.max_rel <= 1e-9);
     lwr::tt::metricUint("fault_phase_stopped_after_ticks", hw.index());
     lwr::tt::metricUint("fault_phase_overruns", st.overruns);
+    lwr::tt::metricUint("fault_phase_app_latched_faults", loop.latchedFaults());
   }
   rt::releaseRealtime();
   return lwr::tt::finish("linux_loop_replay");
