@@ -25,13 +25,14 @@ std::int64_t PosixMonotonicClock::nowNs() {
     failed_ = true;
     return 0;
   }
-  return static_cast<std::int64_t>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
+  const std::int64_t seconds = ts.tv_sec;  // time_t is 64-bit on the supported Linux targets
+  return seconds * kNsPerS + ts.tv_nsec;
 }
 
 bool PosixMonotonicClock::sleepUntilNs(std::int64_t deadline_ns) {
   timespec ts{};
-  ts.tv_sec = static_cast<time_t>(deadline_ns / kNsPerS);
-  ts.tv_nsec = static_cast<long>(deadline_ns % kNsPerS);
+  ts.tv_sec = deadline_ns / kNsPerS;
+  ts.tv_nsec = deadline_ns % kNsPerS;
   for (;;) {
     const int rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
     if (rc == 0) return true;

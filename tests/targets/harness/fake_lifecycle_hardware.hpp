@@ -26,6 +26,8 @@ class FakeLifecycleHardware : public hal::RobotHardware {
   hal::LifecycleState state() const override { return state_; }
 
  protected:
+  // Like hal::RobotHardware: never deleted through the base (no heap on the bare-metal image).
+  ~FakeLifecycleHardware() = default;
   bool active() const { return state_ == hal::LifecycleState::kActive; }
 
  private:
