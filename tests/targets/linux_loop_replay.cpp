@@ -127,16 +127,18 @@ bool appStep(void* context, const rt::TickInfo& tick, std::uint32_t fault_flags)
 
 lwr::control::Controller g_ctrl;
 
-}  // namespace
+// The pack: the scenario's controller configuration and the recorded ticks.
+struct Pack {
+  lwr::control::ControllerConfig cfg;
+  lwr::control::TrajectoryParams traj;
+  std::vector<double> records;
+};
 
-int main(int argc, char** argv) {
-  if (argc < 2) {
-    lwr::tt::print("usage: linux_loop_replay PACK\n");
-    return 2;
-  }
-  std::FILE* f = std::fopen(argv[1], "rb");
+// Returns 0 when the pack was read, 77 when it is missing, 1 when it is malformed.
+int readPack(const char* path, Pack& pack) {
+  std::FILE* f = std::fopen(path, "rb");
   if (f == nullptr) {
-    std::printf("no replay pack at %s (run the host tests first)\n", argv[1]);
+    std::printf("no replay pack at %s (run the host tests first)\n", path);
     return 77;
   }
   std::uint32_t head[4] = {};
@@ -145,20 +147,22 @@ int main(int argc, char** argv) {
   const int n_config = static_cast<int>(head[2]);
   if (lwr::tt::failureCount() > 0 || n_config > tgt::kMaxConfigDoubles) {
     std::fclose(f);
-    return lwr::tt::finish("linux_loop_replay");
+    return 1;
   }
   static double config[tgt::kMaxConfigDoubles];
   LWR_TT_CHECK(std::fread(config, sizeof(double), static_cast<std::size_t>(n_config), f) ==
                static_cast<std::size_t>(n_config));
-  std::vector<double> records(static_cast<std::size_t>(head[3]) * tgt::kReplayFields);
-  LWR_TT_CHECK(std::fread(records.data(), sizeof(double), records.size(), f) == records.size());
+  pack.records.assign(static_cast<std::size_t>(head[3]) * tgt::kReplayFields, 0.0);
+  LWR_TT_CHECK(std::fread(pack.records.data(), sizeof(double), pack.records.size(), f) ==
+               pack.records.size());
   std::fclose(f);
-  lwr::control::ControllerConfig cfg;
-  lwr::control::TrajectoryParams traj;
   tgt::ConfigReader reader{config, n_config};
-  tgt::visitConfig(reader, cfg, traj);
+  tgt::visitConfig(reader, pack.cfg, pack.traj);
   LWR_TT_CHECK(!reader.overrun && reader.n == n_config);
+  return lwr::tt::failureCount() > 0 ? 1 : 0;
+}
 
+void requestRealtime() {
   const rt::RealtimeStatus rts = rt::applyRealtime(rt::RealtimeRequest{});
   std::printf("realtime: memory_locked %d (errno %d), SCHED_FIFO %d prio %d (errno %d)\n",
               rts.memory_locked ? 1 : 0, rts.mlock_errno, rts.fifo_granted ? 1 : 0,
@@ -166,82 +170,105 @@ int main(int argc, char** argv) {
   // Granted or not, it must say why not.
   LWR_TT_CHECK(rts.memory_locked || rts.mlock_errno != 0);
   LWR_TT_CHECK(rts.fifo_granted || rts.sched_errno != 0);
+}
 
-  // Phase 1: the whole trace on the 1 kHz grid.
-  {
-    TraceHardware hw(records);
-    app::ApplicationLoopConfig count_only;
-    count_only.overrun_safe_stop_count = 0;  // an emulator overruns: count, do not stop
-    app::ApplicationLoop loop(g_ctrl, hw, count_only);
-    LWR_TT_CHECK(loop.configure(cfg, traj) == app::AppStatus::kOk);
-    LWR_TT_CHECK(loop.activate() == app::AppStatus::kOk);
-    App app;
-    app.hw = &hw;
-    app.loop = &loop;
-    app.limit = hw.ticks();
-    rt::PosixMonotonicClock clock;
-    rt::LoopConfig lc;  // 1 kHz, fault after 3 consecutive overruns, keep running
-    const std::int64_t t0 = clock.nowNs();
-    const rt::LoopStats st = rt::runPeriodicLoop(clock, lc, appStep, &app);
-    const double wall_s = static_cast<double>(clock.nowNs() - t0) * 1e-9;
-    LWR_TT_CHECK(!app.io_error);
-    LWR_TT_CHECK(!clock.failed());
-    LWR_TT_CHECK(hw.written == hw.ticks());
-    LWR_TT_CHECK(st.ticks == hw.ticks() + 1);  // + the call that ends the loop
-    LWR_TT_CHECK(hw.max_rel <= 1e-9);
-    LWR_TT_CHECK(hw.status_mismatch == 0U && hw.fault_mismatch == 0U);
-    LWR_TT_CHECK(st.missed_deadlines >= st.overruns);
-    LWR_TT_CHECK((st.fault_flags & rt::kLoopFaultClockError) == 0U);
-    LWR_TT_CHECK((loop.latchedFaults() & ~app::kAppDeadlineOverrun) == 0U);
-    LWR_TT_CHECK(loop.deactivate() == app::AppStatus::kOk);
-    // The grid holds: ticks + skipped grid points = elapsed periods (within 2 of rounding).
-    const double periods = wall_s * 1e3;
-    LWR_TT_CHECK(static_cast<double>(st.ticks + st.missed_deadlines) <= periods + 2.0);
-    lwr::tt::metricUint("loop_ticks", st.ticks);
-    lwr::tt::metric("loop_wall_s", wall_s);
-    lwr::tt::metricUint("loop_overruns", st.overruns);
-    lwr::tt::metricUint("loop_missed_deadlines", st.missed_deadlines);
-    lwr::tt::metricUint("loop_max_consecutive_overruns", st.max_consecutive_overruns);
-    lwr::tt::metric("loop_max_step_us", static_cast<double>(st.max_step_ns) * 1e-3);
-    lwr::tt::metric("loop_max_wake_latency_us", static_cast<double>(st.max_wake_latency_ns) * 1e-3);
-    lwr::tt::metricUint("loop_overrun_fault",
-                        (st.fault_flags & rt::kLoopFaultDeadlineOverrun) ? 1 : 0);
-    lwr::tt::metric("loop_max_rel_torque_diff", hw.max_rel);
-  }
+// Phase 1: the whole trace on the 1 kHz grid.
+void playWholeTrace(const Pack& pack) {
+  const std::vector<double>& records = pack.records;
+  const lwr::control::ControllerConfig& cfg = pack.cfg;
+  const lwr::control::TrajectoryParams& traj = pack.traj;
+  TraceHardware hw(records);
+  app::ApplicationLoopConfig count_only;
+  count_only.overrun_safe_stop_count = 0;  // an emulator overruns: count, do not stop
+  app::ApplicationLoop loop(g_ctrl, hw, count_only);
+  LWR_TT_CHECK(loop.configure(cfg, traj) == app::AppStatus::kOk);
+  LWR_TT_CHECK(loop.activate() == app::AppStatus::kOk);
+  App app;
+  app.hw = &hw;
+  app.loop = &loop;
+  app.limit = hw.ticks();
+  rt::PosixMonotonicClock clock;
+  rt::LoopConfig lc;  // 1 kHz, fault after 3 consecutive overruns, keep running
+  const std::int64_t t0 = clock.nowNs();
+  const rt::LoopStats st = rt::runPeriodicLoop(clock, lc, appStep, &app);
+  const double wall_s = static_cast<double>(clock.nowNs() - t0) * 1e-9;
+  LWR_TT_CHECK(!app.io_error);
+  LWR_TT_CHECK(!clock.failed());
+  LWR_TT_CHECK(hw.written == hw.ticks());
+  LWR_TT_CHECK(st.ticks == hw.ticks() + 1);  // + the call that ends the loop
+  LWR_TT_CHECK(hw.max_rel <= 1e-9);
+  LWR_TT_CHECK(hw.status_mismatch == 0U && hw.fault_mismatch == 0U);
+  LWR_TT_CHECK(st.missed_deadlines >= st.overruns);
+  LWR_TT_CHECK((st.fault_flags & rt::kLoopFaultClockError) == 0U);
+  LWR_TT_CHECK((loop.latchedFaults() & ~app::kAppDeadlineOverrun) == 0U);
+  LWR_TT_CHECK(loop.deactivate() == app::AppStatus::kOk);
+  // The grid holds: ticks + skipped grid points = elapsed periods (within 2 of rounding).
+  const double periods = wall_s * 1e3;
+  LWR_TT_CHECK(static_cast<double>(st.ticks + st.missed_deadlines) <= periods + 2.0);
+  lwr::tt::metricUint("loop_ticks", st.ticks);
+  lwr::tt::metric("loop_wall_s", wall_s);
+  lwr::tt::metricUint("loop_overruns", st.overruns);
+  lwr::tt::metricUint("loop_missed_deadlines", st.missed_deadlines);
+  lwr::tt::metricUint("loop_max_consecutive_overruns", st.max_consecutive_overruns);
+  lwr::tt::metric("loop_max_step_us", static_cast<double>(st.max_step_ns) * 1e-3);
+  lwr::tt::metric("loop_max_wake_latency_us", static_cast<double>(st.max_wake_latency_ns) * 1e-3);
+  lwr::tt::metricUint("loop_overrun_fault",
+                      (st.fault_flags & rt::kLoopFaultDeadlineOverrun) ? 1 : 0);
+  lwr::tt::metric("loop_max_rel_torque_diff", hw.max_rel);
+}
 
-  // Phase 2: injected consecutive overruns -> named fault -> loop stops -> backend brakes.
-  {
-    TraceHardware hw(records);
-    app::ApplicationLoop loop(g_ctrl, hw);  // 3 consecutive overruns -> safe stop
-    LWR_TT_CHECK(loop.configure(cfg, traj) == app::AppStatus::kOk);
-    LWR_TT_CHECK(loop.activate() == app::AppStatus::kOk);
-    App app;
-    app.hw = &hw;
-    app.loop = &loop;
-    app.limit = std::min<std::size_t>(hw.ticks(), 400);
-    app.slow_from = 100;
-    app.slow_count = 5;
-    rt::PosixMonotonicClock clock;
-    rt::LoopConfig lc;  // same threshold (3); the application loop's safe stop ends it
-    const rt::LoopStats st = rt::runPeriodicLoop(clock, lc, appStep, &app);
-    LWR_TT_CHECK(!app.io_error);
-    LWR_TT_CHECK((st.fault_flags & rt::kLoopFaultDeadlineOverrun) != 0U);
-    LWR_TT_CHECK((loop.latchedFaults() & app::kAppRepeatedOverruns) != 0U);
-    LWR_TT_CHECK((loop.latchedFaults() & app::kAppSafeStopFailed) == 0U);
-    LWR_TT_CHECK(loop.state() == app::AppState::kSafeStopped);
-    LWR_TT_CHECK(st.overruns >= 3U && st.max_consecutive_overruns >= 3U);
-    LWR_TT_CHECK(st.missed_deadlines >= 2U * 3U);  // each 2.5 ms step skips >= 2 grid points
-    // Stopped at the fault, well before the end of the played window, within the 5 slow
-    // ticks (a noisy machine may overrun a few ticks earlier: never later).
-    LWR_TT_CHECK(hw.index() <= app.slow_from + 3 && hw.index() < app.limit);
-    LWR_TT_CHECK(hw.state() == hal::LifecycleState::kInactive);
-    hal::TorqueCommandMsg late;
-    LWR_TT_CHECK(hw.writeTorque(late) == hal::HalStatus::kNotActive);  // nothing after the brake
-    LWR_TT_CHECK(hw.max_rel <= 1e-9);
-    lwr::tt::metricUint("fault_phase_stopped_after_ticks", hw.index());
-    lwr::tt::metricUint("fault_phase_overruns", st.overruns);
-    lwr::tt::metricUint("fault_phase_app_latched_faults", loop.latchedFaults());
+// Phase 2: injected consecutive overruns -> named fault -> safe stop -> backend brakes.
+void injectOverruns(const Pack& pack) {
+  const std::vector<double>& records = pack.records;
+  const lwr::control::ControllerConfig& cfg = pack.cfg;
+  const lwr::control::TrajectoryParams& traj = pack.traj;
+  TraceHardware hw(records);
+  app::ApplicationLoop loop(g_ctrl, hw);  // 3 consecutive overruns -> safe stop
+  LWR_TT_CHECK(loop.configure(cfg, traj) == app::AppStatus::kOk);
+  LWR_TT_CHECK(loop.activate() == app::AppStatus::kOk);
+  App app;
+  app.hw = &hw;
+  app.loop = &loop;
+  app.limit = std::min<std::size_t>(hw.ticks(), 400);
+  app.slow_from = 100;
+  app.slow_count = 5;
+  rt::PosixMonotonicClock clock;
+  rt::LoopConfig lc;  // same threshold (3); the application loop's safe stop ends it
+  const rt::LoopStats st = rt::runPeriodicLoop(clock, lc, appStep, &app);
+  LWR_TT_CHECK(!app.io_error);
+  LWR_TT_CHECK((st.fault_flags & rt::kLoopFaultDeadlineOverrun) != 0U);
+  LWR_TT_CHECK((loop.latchedFaults() & app::kAppRepeatedOverruns) != 0U);
+  LWR_TT_CHECK((loop.latchedFaults() & app::kAppSafeStopFailed) == 0U);
+  LWR_TT_CHECK(loop.state() == app::AppState::kSafeStopped);
+  LWR_TT_CHECK(st.overruns >= 3U && st.max_consecutive_overruns >= 3U);
+  LWR_TT_CHECK(st.missed_deadlines >= 2U * 3U);  // each 2.5 ms step skips >= 2 grid points
+  // Stopped at the fault, well before the end of the played window, within the 5 slow
+  // ticks (a noisy machine may overrun a few ticks earlier: never later).
+  LWR_TT_CHECK(hw.index() <= app.slow_from + 3 && hw.index() < app.limit);
+  LWR_TT_CHECK(hw.state() == hal::LifecycleState::kInactive);
+  hal::TorqueCommandMsg late;
+  LWR_TT_CHECK(hw.writeTorque(late) == hal::HalStatus::kNotActive);  // nothing after the brake
+  LWR_TT_CHECK(hw.max_rel <= 1e-9);
+  lwr::tt::metricUint("fault_phase_stopped_after_ticks", hw.index());
+  lwr::tt::metricUint("fault_phase_overruns", st.overruns);
+  lwr::tt::metricUint("fault_phase_app_latched_faults", loop.latchedFaults());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    lwr::tt::print("usage: linux_loop_replay PACK\n");
+    return 2;
   }
-  rt::releaseRealtime();
+  static Pack pack;
+  const int read = readPack(argv[1], pack);
+  if (read == 77) return 77;
+  if (read == 0) {
+    requestRealtime();
+    playWholeTrace(pack);
+    injectOverruns(pack);
+    rt::releaseRealtime();
+  }
   return lwr::tt::finish("linux_loop_replay");
 }
