@@ -13,7 +13,11 @@ Reports, and checks against the budgets (exit 1 when any is exceeded):
               per-function frames from GCC's -fcallgraph-info=su (.ci files under
               --build-dir; exact for compiled code) or, for library code without .ci,
               from the prologue (push/vpush/sub sp). Recursion, dynamic frames and
-              indirect calls are reported and make the bound unknown (fails).  <= --stack-max
+              indirect calls are reported and make the bound unknown (fails), except in
+              functions named by --virtual-calls PREFIX: their indirect calls are virtual
+              calls (the application loop calling its hal::RobotHardware backend) and are
+              resolved to every function referenced by a vtable (_ZTV*) of the image, the
+              worst of which is counted (a superset of the possible targets).  <= --stack-max
   painted     with --run: the image is booted (WRAPPER IMAGE) and its
               "METRIC stack_high_water_bytes N" line read (painted stack, measured)  <= --stack-max
   heap        no allocator / exception runtime symbol in the image (--forbid adds more)
@@ -135,6 +139,20 @@ def disassembly(objdump, elf):
     return funcs
 
 
+def word_targets(dump, addr_to_fn):
+    """Functions whose (Thumb) addresses appear as words in an `objdump -s` dump."""
+    found = set()
+    for line in dump.splitlines():
+        m = re.match(r"^\s*[0-9a-f]+((?:\s[0-9a-f]{8})+)", line)
+        if not m:
+            continue
+        for word in m.group(1).split():
+            value = int.from_bytes(bytes.fromhex(word), "little") & ~1
+            if value in addr_to_fn:
+                found.add(addr_to_fn[value])
+    return found
+
+
 def init_array_functions(objdump, elf, funcs):
     """Functions whose addresses are in .init_array / .preinit_array."""
     addr_to_fn = {}
@@ -148,14 +166,27 @@ def init_array_functions(objdump, elf, funcs):
             dump = run([objdump, "-s", "-j", section, elf])
         except subprocess.CalledProcessError:
             continue
-        for line in dump.splitlines():
-            m = re.match(r"^\s*[0-9a-f]+((?:\s[0-9a-f]{8})+)", line)
-            if not m:
-                continue
-            for word in m.group(1).split():
-                value = int.from_bytes(bytes.fromhex(word), "little") & ~1
-                if value in addr_to_fn:
-                    found.add(addr_to_fn[value])
+        found |= word_targets(dump, addr_to_fn)
+    return found
+
+
+def vtable_functions(objdump, elf, funcs):
+    """Functions referenced by the vtables (_ZTV* objects) of the image."""
+    addr_to_fn = {}
+    vtables = []
+    for line in run([objdump, "-t", elf]).splitlines():
+        parts = line.split()
+        if len(parts) < 6:
+            continue
+        if "F" in parts[2:4] and parts[-1] in funcs:
+            addr_to_fn[int(parts[0], 16) & ~1] = parts[-1]
+        elif parts[-1].startswith("_ZTV") and "O" in parts[2:4]:
+            vtables.append((parts[-3], int(parts[0], 16), int(parts[-2], 16)))
+    found = set()
+    for section, start, size in vtables:
+        dump = run([objdump, "-s", "-j", section, "--start-address=%d" % start,
+                    "--stop-address=%d" % (start + size), elf])
+        found |= word_targets(dump, addr_to_fn)
     return found
 
 
@@ -221,6 +252,8 @@ def main():
     ap.add_argument("--forbid", action="append", default=[])
     ap.add_argument("--init-array-caller", default="lwr_board_start",
                     help="the function that calls the .init_array entries (reset handler)")
+    ap.add_argument("--virtual-calls", action="append", default=[],
+                    help="mangled-name prefix of functions whose indirect calls are virtual")
     ap.add_argument("--run", help="emulator wrapper: boot the image, read its painted stack")
     args = ap.parse_args()
 
@@ -257,6 +290,19 @@ def main():
         f["indirect"] = 0
         print("  static constructors (called by %s): %s" %
               (args.init_array_caller, ", ".join(sorted(ctors)) or "none"))
+    virtual_callers = sorted(f for f in funcs
+                             if any(f.startswith(p) for p in args.virtual_calls)
+                             and funcs[f]["indirect"])
+    if virtual_callers:
+        # Virtual calls: resolved to every function a vtable of the image references.
+        targets = vtable_functions(args.objdump, args.elf, funcs)
+        if not targets:
+            failures.append("virtual calls in %s but no vtable in the image" % virtual_callers[0])
+        for fn in virtual_callers:
+            funcs[fn]["calls"] |= targets
+            funcs[fn]["indirect"] = 0
+        print("  virtual calls in %s resolved to the vtables' functions: %s" %
+              (", ".join(virtual_callers), ", ".join(sorted(targets)) or "none"))
     print("  call graph: %d functions in the image, %d with compiler stack data (.ci)" %
           (len(funcs), sum(1 for f in funcs if f in frames)))
     for prefix in args.stack_root:

@@ -87,6 +87,8 @@ if(LWR_PLATFORM STREQUAL "cortex_m7")
       --size ${CMAKE_SIZE} --nm ${CMAKE_NM} --objdump arm-none-eabi-objdump
       --flash-max 262144 --ram-max 65536 --stack-max 16384
       --stack-root _ZN3lwr7control10Controller4step --stack-root Reset_Handler
+      --stack-root _ZN3lwr3app15ApplicationLoop4tick
+      --virtual-calls _ZN3lwr3app15ApplicationLoop
       --run ${LWR_ROOT}/toolchain/qemu-cortex-m7.sh)
   set_tests_properties(m7_memory_budget PROPERTIES LABELS "targets;budget" TIMEOUT 120)
 endif()
