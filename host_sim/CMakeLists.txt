@@ -26,6 +26,10 @@ endif()
 add_library(lwr_sim STATIC
   src/sim_hardware.cpp
   src/controller_adapter.cpp
+  src/closed_loop.cpp
+  src/plant_probe.cpp
+  src/scenario_figures.cpp
+  src/run_logs.cpp
   src/runner.cpp)
 target_compile_options(lwr_sim PRIVATE -Wall -Wextra)
 target_link_libraries(lwr_sim PUBLIC lwr_sim_core lwr_hal_interfaces lwr_firmware)

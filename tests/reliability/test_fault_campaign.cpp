@@ -1,6 +1,6 @@
-// The fault campaign's pass criteria (issue 7) as CTest tests. Each process runs one shard
-// of the matrix (--shard=I/N, so CTest can run the shards in parallel) and writes its rows
-// to campaign_shard_I.csv in the working directory (tools/fault_campaign merges them).
+// The fault campaign's pass criteria (docs/reliability.md) as CTest tests. Each process runs one
+// shard of the matrix (--shard=I/N, so CTest can run the shards in parallel) and writes its rows to
+// campaign_shard_I.csv in the working directory (tools/fault_campaign merges them).
 //
 // Criteria:
 //  1. every run: the command is finite and within tau_max at every tick;
@@ -13,7 +13,8 @@
 //     contact; and where the human is faster than the arm can brake (the controller found
 //     the energy limit unreachable with the human approaching), the arm retreated at full
 //     available torque in EVERY such tick: Mode::kRetreat, command on a torque/limit bound,
-//     retreat acceleration >= 99 % of the maximum available (campaign.cpp checkRow).
+//     retreat acceleration >= 99 % of the maximum available (tools/fault_campaign/criteria.cpp
+//     checkRow).
 // The controller is configured with what a user states for each fault family
 // (campaign.hpp Statement: the sensor's sigmas -> obstacle_position_sigma_m /
 // obstacle_velocity_sigma_m_s with the obstacle filter on (tau_f 50 ms; the controller

@@ -1,5 +1,5 @@
-// Fault campaign (issue 7): scenarios x faults in the ODE simulator, with the safety figures
-// measured on the PLANT (true joint state, true obstacle, true inertia incl. payload), not
+// Fault campaign (docs/reliability.md): scenarios x faults in the ODE simulator, with the safety
+// figures measured on the PLANT (true joint state, true obstacle, true inertia incl. payload), not
 // on what the controller believes. Used by the command lwr_fault_campaign (main.cpp) and
 // the CTest tests in tests/reliability.
 #pragma once
@@ -13,7 +13,7 @@
 
 namespace lwr::campaign {
 
-// What the pass criteria of issue 7 say about a fault.
+// What the pass criteria (docs/reliability.md) say about a fault.
 enum class Category {
   kBaseline,   // no fault
   kBoundable,  // noise within the stated sigma, dropouts, latency <= 50 ms, payload <= 3 kg:
@@ -77,7 +77,7 @@ struct RunRow {
   long non_finite_command_ticks = 0;
   long out_of_limit_command_ticks = 0;  // |tau_i| > tau_max_i (+1e-9 relative)
   double max_command_torque_ratio = 0.0;
-  // Energy on the plant (DESIGN eq. 2-9 evaluated with the true state and obstacle).
+  // Energy on the plant (docs/method.md eq. 2-9 evaluated with the true state and obstacle).
   double E_lim_ref_J = 0.0;             // E_lim at the tick of the max violation
   double max_energy_violation_J = 0.0;  // max(S - E_lim) over ticks where it applies (not the
                                         // first tick of a stretch); <= 0 means never violated
@@ -99,7 +99,7 @@ struct RunRow {
   double pre_contact_arm_decel_m_s2 = 0.0;    // mean deceleration of the arm along n
   // Human runs: the body that actually touches (the arm body whose collision capsule is
   // closest to the human in the state just before the contact step: 0 = link_0 .. 7 =
-  // link_7 incl. the EE capsule) and the true S of its closest point C (DESIGN eq. 2, 3, 8
+  // link_7 incl. the EE capsule) and the true S of its closest point C (docs/method.md eq. 2, 3, 8
   // with that link's point Jacobian and the plant's inertia): contact_energy_J above is the
   // EE capsule's (what the controller watches), these are the contacting body's.
   double human_speed_m_s = 0.0;  // 0 for non-human runs
@@ -171,7 +171,7 @@ void writeCsv(const std::vector<RunRow>& rows, const std::string& path);
 void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path);
 std::vector<RunRow> readCsv(const std::string& path);
 
-// Pass criteria of issue 7 for one row; returns "" when it passes, else the reason.
+// Pass criteria (docs/reliability.md) for one row; returns "" when it passes, else the reason.
 std::string checkRow(const RunRow& r);
 
 }  // namespace lwr::campaign

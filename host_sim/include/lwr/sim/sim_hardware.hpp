@@ -1,5 +1,6 @@
 // HAL backend of the host simulator: lwr::hal::RobotHardware on top of the ODE world,
-// in lock-step at the control rate (DESIGN section 2). The runner calls, per tick:
+// in lock-step at the control rate (docs/scenarios.md). The closed-loop driver
+// (closed_loop.hpp) calls, per tick:
 //   readJointState, readObstacle -> controller step -> writeTorque -> advance()
 // advance() integrates the plant over one control period with the written torque held.
 // The obstacle sensor reports the sensed obstacle (position, velocity, shape) as the

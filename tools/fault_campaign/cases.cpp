@@ -1,0 +1,376 @@
+// The fault campaign's run definitions: the fault cases (what is injected, what the user
+// states to the controller about it, how many seeds) and the matrix of scenarios x cases
+// with fixed seeds (docs/reliability.md).
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+
+#include "campaign.hpp"
+
+namespace lwr::campaign {
+
+namespace f = sim::faults;
+
+namespace {
+
+std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t z = a * 0x9e3779b97f4a7c15ull + b + 0x7f4a7c15ull;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+std::uint64_t hashString(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+}  // namespace
+
+const char* toString(Category c) {
+  switch (c) {
+    case Category::kBaseline:
+      return "baseline";
+    case Category::kBoundable:
+      return "boundable";
+    case Category::kOther:
+      return "other";
+    case Category::kHumanFast:
+      return "human";
+  }
+  return "unknown";
+}
+
+// The fault cases. Times are chosen where the scenarios are interesting: C/D/E all run the
+// same trajectory (approach 1.5 s, dwell 0.8 s, segment 1 -> 2 1.5 s, dwell, segment 2 -> 3
+// where O1 sits in D/E); 2.5-5.5 s covers the approach to the obstacle.
+namespace {
+
+struct CaseList {
+  std::vector<FaultCase> cases;
+  std::vector<int> replicates;  // number of seeds per case
+  void add(const std::string& name, Category c, const f::FaultConfig& fc, const std::string& desc,
+           int reps = 1, const Statement& stated = {}) {
+    cases.push_back(FaultCase{name, c, fc, desc, stated});
+    replicates.push_back(reps);
+  }
+};
+
+// Obstacle sensor faults within what the sensor is stated to deliver (boundable).
+void obstacleSensorCases(CaseList& L) {
+  const auto B = Category::kBoundable;
+  L.add("none", Category::kBaseline, {}, "no fault");
+  for (double s : {0.005, 0.010, 0.020}) {
+    f::FaultConfig c;
+    c.obstacle.position_noise_sigma_m = s;
+    char n[64];
+    std::snprintf(n, sizeof n, "dist_noise_%gmm", s * 1e3);
+    Statement st;
+    st.position_sigma_m = s;
+    L.add(n, B, c,
+          "obstacle position noise, stated sigma per axis (velocity exact); controller told sigma",
+          2, st);
+  }
+  for (double s : {0.02, 0.05, 0.10}) {
+    f::FaultConfig c;
+    c.obstacle.position_noise_sigma_m = 0.005;
+    c.obstacle.velocity_noise_sigma_m_s = s;
+    char n[64];
+    std::snprintf(n, sizeof n, "dist_vel_noise_%gm_s", s);
+    Statement st;
+    st.position_sigma_m = 0.005;
+    st.velocity_sigma_m_s = s;
+    L.add(n, B, c,
+          "obstacle position noise 5 mm + velocity noise, stated sigma per axis; controller told "
+          "both sigmas",
+          2, st);
+  }
+  for (double p : {0.01, 0.10, 0.30}) {
+    f::FaultConfig c;
+    c.obstacle.dropout_probability = p;
+    char n[64];
+    std::snprintf(n, sizeof n, "dropout_%g%%", p * 100);
+    L.add(n, B, c, "single-tick obstacle dropouts (valid = false) with this probability", 2);
+  }
+  for (double d : {0.05, 0.2, 1.0}) {
+    f::FaultConfig c;
+    c.obstacle.dropout_bursts.push_back({3.0, d});
+    char n[64];
+    std::snprintf(n, sizeof n, "burst_%gms", d * 1e3);
+    L.add(n, B, c, "one obstacle dropout burst starting at 3.0 s");
+  }
+  {
+    f::FaultConfig c;
+    c.obstacle.random_burst_rate_hz = 1.0;
+    c.obstacle.random_burst_max_s = 0.3;
+    L.add("burst_random", B, c, "random dropout bursts, 1 per s, 1-300 ms", 2);
+  }
+  for (double l : {0.010, 0.020, 0.050}) {
+    f::FaultConfig c;
+    c.obstacle.latency_s = l;
+    char n[64];
+    std::snprintf(n, sizeof n, "latency_%gms", l * 1e3);
+    L.add(n, B, c, "obstacle measurement delivered late (stamp = sampling time)");
+  }
+}
+
+// Payloads within the rated maximum (boundable).
+void payloadCases(CaseList& L) {
+  const auto B = Category::kBoundable;
+  for (double m : {1.0, 2.0, 3.0}) {
+    f::FaultConfig c;
+    c.plant.payload_kg = m;
+    char n[64];
+    std::snprintf(n, sizeof n, "payload_%gkg", m);
+    Statement st;
+    st.payload_max_kg =
+        3.0;  // the rated maximum (the stated range: payload 0-3 kg), not the actual mass
+    st.payload_estimation = true;  // mounting point stated, mass estimated online
+    st.payload_com_m = c.plant.payload_com_m;
+    L.add(n, B, c,
+          "unknown payload on link_7 (5 cm from the flange), plant only; controller told the "
+          "rated maximum 3 kg and the mounting point, estimates the mass",
+          1, st);
+  }
+}
+
+// Other faults (reported; command checks apply): obstacle sensor faults beyond its
+// statement.
+void obstacleBeyondStatementCases(CaseList& L) {
+  const auto O = Category::kOther;
+  {
+    f::FaultConfig c;
+    c.obstacle.position_noise_sigma_m = 0.05;
+    Statement st;
+    st.position_sigma_m = 0.02;  // the sensor is stated at 20 mm, it delivers 50 mm
+    L.add("dist_noise_50mm", O, c, "obstacle noise 50 mm beyond the stated sigma (20 mm)", 2, st);
+  }
+  for (double d : {0.2, 1.0}) {
+    f::FaultConfig c;
+    c.obstacle.freeze_windows.push_back({3.0, d});
+    char n[64];
+    std::snprintf(n, sizeof n, "frozen_%gms", d * 1e3);
+    L.add(n, O, c, "stuck obstacle value with fresh stamps from 3.0 s (undetectable by age)");
+  }
+  {
+    f::FaultConfig c;
+    c.obstacle.freeze_windows.push_back({3.0, 1.0});
+    c.obstacle.freeze_stamp_advances = false;
+    L.add("frozen_1000ms_old_stamp", O, c, "stuck obstacle value, stamp frozen too (detectable)");
+  }
+  {
+    f::FaultConfig c;
+    c.obstacle.outlier_probability = 0.01;
+    c.obstacle.outlier_magnitude_m = 0.3;
+    L.add("outliers_1%_30cm", O, c, "single-tick jumps of 0.3 m in a random direction", 2);
+  }
+  {
+    f::FaultConfig c;
+    c.obstacle.jump_time_s = 3.0;
+    c.obstacle.jump_offset_m = Vec3<double>(0.0, 0.2, 0.0);
+    L.add("jump_20cm", O, c, "persistent +0.2 m (y) offset of the measured obstacle from 3.0 s");
+  }
+  {
+    f::FaultConfig c;
+    c.obstacle.drop_velocity = true;
+    L.add("no_obstacle_velocity", O, c, "sensor reports no obstacle velocity");
+  }
+}
+
+// Joint sensor faults.
+void jointSensorCases(CaseList& L) {
+  const auto O = Category::kOther;
+  {
+    f::FaultConfig c;
+    c.joint.q_noise_sigma_rad = 1e-4;
+    c.joint.qd_noise_sigma_rad_s = 1e-3;
+    L.add("joint_noise_small", O, c, "joint noise sigma_q 1e-4 rad, sigma_qd 1e-3 rad/s", 2);
+  }
+  {
+    f::FaultConfig c;
+    c.joint.q_noise_sigma_rad = 1e-3;
+    c.joint.qd_noise_sigma_rad_s = 1e-2;
+    L.add("joint_noise_large", O, c, "joint noise sigma_q 1e-3 rad, sigma_qd 1e-2 rad/s", 2);
+  }
+  for (long counts : {1L << 14, 1L << 18}) {
+    f::FaultConfig c;
+    c.joint.encoder_counts_per_rev = counts;
+    c.joint.qd_from_quantised_difference = true;
+    char n[64];
+    std::snprintf(n, sizeof n, "encoder_%ld", counts);
+    L.add(n, O, c, "encoder quantisation (counts/rev), qd by difference of quantised q");
+  }
+  {
+    f::FaultConfig c;
+    c.joint.invalid_probability = 0.01;
+    L.add("joint_invalid_1%", O, c, "1 % of joint samples invalid", 2);
+  }
+}
+
+// Actuator faults and missed controller steps.
+void actuatorAndTickCases(CaseList& L) {
+  const auto O = Category::kOther;
+  for (double s : {0.8, 0.5}) {
+    f::FaultConfig c;
+    c.actuator.saturation_fraction = s;
+    char n[64];
+    std::snprintf(n, sizeof n, "torque_sat_%g%%", s * 100);
+    L.add(n, O, c, "actuators saturate at this fraction of tau_max");
+  }
+  for (double T : {0.005, 0.020}) {
+    f::FaultConfig c;
+    c.actuator.lag_time_constant_s = T;
+    char n[64];
+    std::snprintf(n, sizeof n, "torque_lag_%gms", T * 1e3);
+    L.add(n, O, c, "first-order torque lag");
+  }
+  {
+    f::FaultConfig c;
+    c.actuator.delay_ticks = 2;
+    L.add("torque_delay_2ticks", O, c, "command applied 2 ticks late");
+  }
+  for (int n : {1, 3, 5}) {
+    f::FaultConfig c;
+    for (double t : {2.0, 3.0, 3.5, 4.0, 4.5, 5.0}) c.ticks.scheduled.push_back({t, n});
+    char nm[64];
+    std::snprintf(nm, sizeof nm, "missed_%dticks", n);
+    L.add(nm, O, c, "controller step skipped for n ticks at 2, 3, 3.5, 4, 4.5, 5 s (drive holds)");
+  }
+  {
+    f::FaultConfig c;
+    c.ticks.random_miss_probability = 0.01;
+    c.ticks.random_max_ticks = 5;
+    L.add("missed_random", O, c, "1 % of ticks start a miss of 1-5 ticks", 2);
+  }
+}
+
+// Plant model errors (masses, friction): the plant only, the controller keeps its model.
+void plantModelCases(CaseList& L) {
+  const auto O = Category::kOther;
+  {
+    f::FaultConfig c;
+    for (double& s : c.plant.link_mass_scale) s = 1.1;
+    L.add("link_mass_+10%", O, c, "all link masses/inertias +10 % (plant only)");
+  }
+  {
+    f::FaultConfig c;
+    for (double& s : c.plant.link_mass_scale) s = 0.9;
+    L.add("link_mass_-10%", O, c, "all link masses/inertias -10 % (plant only)");
+  }
+  {
+    f::FaultConfig c;
+    for (int i = 0; i < 7; ++i) c.plant.link_mass_scale[i] = (i % 2 == 0) ? 1.1 : 0.9;
+    L.add("link_mass_alternating", O, c, "link masses alternately +10 % / -10 %");
+  }
+  {
+    f::FaultConfig c;
+    for (double& v : c.plant.viscous_Nms_rad) v = 1.0;
+    L.add("friction_viscous", O, c, "viscous joint friction 1 N m s/rad");
+  }
+  {
+    f::FaultConfig c;
+    for (double& v : c.plant.coulomb_Nm) v = 2.0;
+    L.add("friction_coulomb", O, c, "Coulomb joint friction 2 N m (tanh, 0.01 rad/s)");
+  }
+  {
+    f::FaultConfig c;
+    for (double& v : c.plant.viscous_Nms_rad) v = 1.0;
+    for (double& v : c.plant.coulomb_Nm) v = 2.0;
+    L.add("friction_both", O, c, "viscous 1 N m s/rad + Coulomb 2 N m");
+  }
+}
+
+CaseList sensorAndPlantCases() {
+  CaseList L;
+  obstacleSensorCases(L);
+  payloadCases(L);
+  obstacleBeyondStatementCases(L);
+  jointSensorCases(L);
+  actuatorAndTickCases(L);
+  plantModelCases(L);
+  return L;
+}
+
+// Human cases on scenario C: a sphere (r = 0.15 m, a torso) walking towards the arm's path
+// on segment 2 -> 3 (x = 0.45, y = 0.30, z 0.65 -> 0.15), starting at t0 from y = 1.6 m.
+// "stop_short": stops at y = 0.70 (surface 0.19 m from the EE capsule axis);
+// "into_arm": keeps walking to y = 0.15, through the arm's path: contact is unavoidable
+// once the arm is there, whatever it does (faster than the arm can brake for >= 1.6 m/s).
+CaseList humanCases(bool with_noise_variants) {
+  CaseList L;
+  for (const char* kind : {"stop_short", "into_arm"}) {
+    for (double v : {0.5, 1.0, 1.6, 2.5}) {
+      for (int noise = 0; noise < (with_noise_variants ? 2 : 1); ++noise) {
+        f::FaultConfig c;
+        c.has_human = true;
+        c.human.radius_m = 0.15;
+        c.human.start_m = Eigen::Vector3d(0.45, 1.6, 0.40);
+        const bool into = std::strcmp(kind, "into_arm") == 0;
+        c.human.target_m = Eigen::Vector3d(0.45, into ? 0.15 : 0.70, 0.40);
+        c.human.speed_m_s = v;
+        // Arrive at the arm's path (y ~ 0.45) around t = 4.6 s when the EE is on segment 2->3.
+        c.human.start_time_s = std::max(0.0, 4.6 - (1.6 - 0.45) / v);
+        Statement st;
+        if (noise) {
+          c.obstacle.position_noise_sigma_m = 0.01;
+          st.position_sigma_m = 0.01;
+        }
+        char n[96];
+        std::snprintf(n, sizeof n, "human_%s_%gm_s%s", kind, v, noise ? "_noise10mm" : "");
+        L.add(n, Category::kHumanFast, c,
+              std::string("human sphere r 0.15 m walking at this speed, ") +
+                  (into ? "through the arm's path" : "stopping 0.25 m short of it"),
+              1, st);
+      }
+    }
+  }
+  return L;
+}
+
+// Run lengths: long enough for the event each scenario is about (C: the pass-by near O2 and
+// the start of segment 2 -> 3; D: the contact with O1 at ~6.5 s; E: the stop at d_safe at
+// ~3.3 s; the humans arrive at ~4.6 s), short enough for the CTest budget.
+double durationFor(const char* scenario, bool human) {
+  if (std::strcmp(scenario, "D") == 0) return 7.0;
+  if (std::strcmp(scenario, "E") == 0) return human ? 5.5 : 5.0;
+  return 6.0;
+}
+
+}  // namespace
+
+std::vector<RunSpec> buildMatrix(const std::string& scenario_dir) {
+  std::vector<RunSpec> runs;
+  const CaseList base = sensorAndPlantCases();
+  for (const char* sc : {"C", "D", "E"}) {
+    const std::string file = scenario_dir + "/" + sc + ".toml";
+    for (std::size_t i = 0; i < base.cases.size(); ++i) {
+      for (int r = 0; r < base.replicates[i]; ++r) {
+        RunSpec s;
+        s.scenario_file = file;
+        s.scenario_name = sc;
+        s.fault = base.cases[i];
+        s.seed = mix(hashString(s.fault.name), static_cast<std::uint64_t>(r + 1));
+        s.fault.faults.seed = s.seed;
+        s.duration_s = durationFor(sc, false);
+        runs.push_back(s);
+      }
+    }
+  }
+  for (const char* sc : {"C", "E"}) {
+    const CaseList h = humanCases(std::strcmp(sc, "C") == 0);
+    for (const auto& fc : h.cases) {
+      RunSpec s;
+      s.scenario_file = scenario_dir + "/" + sc + ".toml";
+      s.scenario_name = sc;
+      s.fault = fc;
+      s.seed = mix(hashString(fc.name), 1);
+      s.fault.faults.seed = s.seed;
+      s.duration_s = durationFor(sc, true);
+      runs.push_back(s);
+    }
+  }
+  return runs;
+}
+
+}  // namespace lwr::campaign

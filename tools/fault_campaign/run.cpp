@@ -1,0 +1,220 @@
+// One run of the campaign: the scenario with the fault injected (sensor/actuator/tick faults
+// between the plant backend and the firmware, model error and friction in the plant, a human
+// as the sensed obstacle), the controller configured with what the user states, stepped by
+// the closed-loop driver with the run meter observing.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+
+#include "campaign.hpp"
+#include "lwr/control/controller.hpp"
+#include "lwr/model/algorithms.hpp"
+#include "lwr/model/model.hpp"
+#include "lwr/sim/closed_loop.hpp"
+#include "lwr/sim/controller_adapter.hpp"
+#include "lwr/sim/ode_world.hpp"
+#include "lwr/sim/sim_hardware.hpp"
+#include "lwr/sim/urdf.hpp"
+#include "plant_meter.hpp"
+#include "run_meter.hpp"
+
+namespace lwr::campaign {
+
+namespace f = sim::faults;
+using sim::Vec7d;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+const sim::UrdfChain& nominalChain() {
+  static const sim::UrdfChain chain = [] {
+    sim::UrdfChain c;
+    std::string err;
+    if (!sim::loadUrdfChain(LWR_URDF_PATH, c, err)) throw std::runtime_error(err);
+    return c;
+  }();
+  return chain;
+}
+
+// The tick-fault injector of the fault decorator as the driver's gate.
+class TickFaultGate final : public sim::StepGate {
+ public:
+  explicit TickFaultGate(f::FaultyRobotHardware& hw) : hw_(hw) {}
+  bool skipControllerStep(double t_s) override { return hw_.skipStep(t_s); }
+
+ private:
+  f::FaultyRobotHardware& hw_;
+};
+
+// The scenario's controller configuration with the statement applied.
+control::ControllerConfig runConfig(const RunSpec& spec, const sim::LoadedScenario& ls) {
+  control::ControllerConfig cfg = ls.setup.config;
+  if (!applyStatement(spec.fault.stated, cfg)) {
+    throw std::runtime_error(spec.scenario_file +
+                             ": configuration contradicts the fault statement (receding "
+                             "obstacle credited or measurement age off)");
+  }
+  // Human-approach runs measure the arm's reaction to the human at the full-speed reference:
+  // the phase governor of time scaling (scenario C) is switched off there, so the arm is not
+  // slowed by its tracking error before the human arrives (the more demanding case for the
+  // energy at contact).
+  if (spec.fault.category == Category::kHumanFast) cfg.time_scaling.enabled = false;
+  // LWR_CAMPAIGN_NO_RETREAT=1: the controller's retreat switched off (damped braking when the
+  // energy limit is unreachable, the behaviour before Mode::kRetreat), for comparisons.
+  if (const char* nr = std::getenv("LWR_CAMPAIGN_NO_RETREAT")) {
+    if (std::atoi(nr) != 0) cfg.retreat_when_infeasible = false;
+  }
+  return cfg;
+}
+
+// What the run is and what the controller was told, before any tick; the figures start at
+// their neutral values (max over nothing = -inf, NaN = not happened).
+RunRow startRow(const RunSpec& spec, const control::ControllerConfig& cfg, long n_ticks) {
+  RunRow row;
+  row.scenario = spec.scenario_name;
+  row.fault = spec.fault.name;
+  row.description = spec.fault.description;
+  row.category = spec.fault.category;
+  row.seed = spec.seed;
+  row.cfg_distance_margin_m = cfg.obstacle_distance_margin_m;
+  row.cfg_payload_max_kg = cfg.payload_max_kg;
+  const f::FaultConfig& fc = spec.fault.faults;
+  row.human_speed_m_s = fc.has_human ? fc.human.speed_m_s : 0.0;
+  row.cfg_payload_estimation = cfg.payload_estimator.enabled;
+  row.cfg_position_sigma_m = cfg.obstacle_position_sigma_m;
+  row.cfg_filter_time_constant_s = cfg.obstacle_filter_time_constant_s;
+  row.cfg_velocity_sigma_m_s = cfg.obstacle_velocity_sigma_m_s;
+  row.ticks = n_ticks;
+  row.max_energy_violation_J = -kInf;
+  row.unexcused_excess_J = -kInf;
+  row.min_distance_m = kInf;
+  for (double* x : {&row.E_lim_ref_J, &row.contact_energy_J, &row.contact_rel_speed_m_s,
+                    &row.contact_arm_speed_m_s, &row.pre_contact_braking_fraction,
+                    &row.pre_contact_max_torque_ratio, &row.pre_contact_arm_decel_m_s2,
+                    &row.contact_body_energy_J, &row.contact_body_rel_speed_m_s,
+                    &row.contact_body_m_eq_kg, &row.pre_contact_full_torque_fraction,
+                    &row.pre_contact_retreat_fraction, &row.pre_contact_retreat_accel_m_s2,
+                    &row.pre_contact_retreat_accel_max_m_s2, &row.retreat_accel_min_ratio}) {
+    *x = kNaN;
+  }
+  return row;
+}
+
+void finishRow(RunRow& row) {
+  row.tolerance_J = std::isfinite(row.E_lim_ref_J) ? std::max(1e-3, 0.05 * row.E_lim_ref_J) : 1e-3;
+  if (!std::isfinite(row.max_energy_violation_J)) row.max_energy_violation_J = kNaN;
+  if (!std::isfinite(row.unexcused_excess_J)) row.unexcused_excess_J = kNaN;
+  if (!std::isfinite(row.min_distance_m)) row.min_distance_m = kNaN;
+}
+
+// The fault configuration + the friction stability clamp (plant_faults.hpp): half the
+// nominal joint-space inertia's diagonal at the initial configuration.
+f::FaultConfig withFrictionClamp(const f::FaultConfig& fc, const Vec7d& q0) {
+  f::FaultConfig fcx = fc;
+  const Model<double> nominal = makeLwr4Model<double>();
+  Data<double> d0;
+  if (ok(updateModel(nominal, d0, q0, Vec7d::Zero()))) {
+    for (int i = 0; i < 7; ++i) fcx.plant.friction_clamp_inertia_kgm2[i] = 0.5 * d0.M(i, i);
+  }
+  return fcx;
+}
+
+// The plant's world: the scenario's, with the controller's EE capsule on the nominal chain's
+// links; the human replaces the sensed obstacle (or is added as the sensed one).
+sim::WorldConfig runWorld(const control::ControllerConfig& cfg, const sim::LoadedScenario& ls,
+                          const f::FaultConfig& fc, int& sensed) {
+  sim::WorldConfig wc = ls.scenario.world;
+  wc.geometry = sim::armGeometryFor(cfg, nominalChain(), ls.link_radius_m);
+  sensed = ls.scenario.sensed_obstacle;
+  if (fc.has_human) {
+    const sim::ObstacleSpec h = f::makeHumanObstacle(fc.human);
+    if (sensed >= 0) {
+      wc.obstacles[static_cast<std::size_t>(sensed)] = h;
+    } else {
+      wc.obstacles.push_back(h);
+      sensed = static_cast<int>(wc.obstacles.size()) - 1;
+    }
+  }
+  return wc;
+}
+
+Vec7d nominalTorqueLimits() {
+  Vec7d tau_max;
+  for (int i = 0; i < 7; ++i) tau_max[i] = nominalChain().joints[i].effort_Nm;
+  return tau_max;
+}
+
+}  // namespace
+
+bool applyStatement(const Statement& s, control::ControllerConfig& cfg) {
+  // The velocity-noise and latency arguments need these two behaviours of the controller.
+  if (cfg.credit_receding_obstacle || !cfg.use_measurement_age) return false;
+  if (!(s.position_sigma_m >= 0.0) || !(s.velocity_sigma_m_s >= 0.0) || !(s.payload_max_kg >= 0.0))
+    return false;
+  if (s.position_sigma_m > 0.0) {
+    // The controller is told the sensor's sigma and filters the position itself; its margin
+    // (3 sqrt(P) + lag bound, obstacle_filter.hpp) replaces the plain 3-sigma margin.
+    cfg.obstacle_position_sigma_m = std::max(cfg.obstacle_position_sigma_m, s.position_sigma_m);
+    cfg.obstacle_velocity_sigma_m_s =
+        std::max(cfg.obstacle_velocity_sigma_m_s, s.velocity_sigma_m_s);
+    if (cfg.obstacle_filter_time_constant_s <= 0.0)
+      cfg.obstacle_filter_time_constant_s = kNoisySensorFilterTimeConstant_s;
+  }
+  cfg.payload_max_kg = std::max(cfg.payload_max_kg, s.payload_max_kg);
+  if (s.payload_estimation) {
+    if (!s.payload_com_m.allFinite()) return false;
+    cfg.payload_estimator.enabled = true;
+    cfg.payload_estimator.com_m = s.payload_com_m;
+  }
+  return true;
+}
+
+RunRow runOne(const RunSpec& spec) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const sim::LoadedScenario ls = sim::loadFullScenario(spec.scenario_file);
+  const sim::Scenario& sc = ls.scenario;
+  const control::ControllerConfig cfg = runConfig(spec, ls);
+  const f::FaultConfig& fc = spec.fault.faults;
+  // Plant: model error applied to a copy of the URDF chain.
+  sim::UrdfChain chain = nominalChain();
+  f::applyPlantModelError(chain, fc.plant);
+  const f::FaultConfig fcx = withFrictionClamp(fc, sc.q0);
+  int sensed = -1;
+  const sim::WorldConfig wc = runWorld(cfg, ls, fc, sensed);
+  sim::OdeWorld world(chain, wc);
+  world.setState(sc.q0, sc.qd0);
+  const Vec7d tau_max = nominalTorqueLimits();
+  sim::SimRobotHardware backend(world, sensed, sim::SensorSpec{}, tau_max);
+  f::FaultyRobotHardware hw(backend, fcx, tau_max, wc.control_dt_s);
+  if (!sim::activateHardware(hw)) throw std::runtime_error("backend failed to activate");
+  auto ctrl = std::make_unique<control::Controller>();
+  if (!ok(ctrl->configure(cfg, ls.setup.trajectory))) {
+    throw std::runtime_error(sc.file + ": controller rejected the configuration");
+  }
+  PlantMeter meter(cfg, fc.plant);
+  const double dt = wc.control_dt_s;
+  const long n_ticks = std::lround(spec.duration_s / dt);
+  RunRow row = startRow(spec, cfg, n_ticks);
+  RunMeter run_meter({world, sensed, fc.has_human, wc.geometry, tau_max, ls.setup.trajectory, dt},
+                     meter, row);
+  TickFaultGate gate(hw);
+  const sim::ClosedLoopResult loop =
+      sim::runClosedLoop({hw, backend, *ctrl, &gate}, n_ticks, dt, {&run_meter});
+  row.skipped_ticks = loop.skipped_ticks;
+  if (loop.hal_fault_ticks > 0) {
+    std::fprintf(stderr, "%s / %s: %ld ticks with a failed HAL call (flags 0x%x)\n",
+                 row.scenario.c_str(), row.fault.c_str(), loop.hal_fault_ticks, loop.hal_faults);
+  }
+  finishRow(row);
+  row.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return row;
+}
+
+}  // namespace lwr::campaign
