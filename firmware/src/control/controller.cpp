@@ -558,13 +558,12 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
   double v_row_extra = 0.0;  // approach speed added in the row for the uncertainty of n
   bool geometry_ok = false;
   if (have_obstacle_) {
-    const Pose<double>& X7 = data_.body_pose[kDof];
-    CapsuleGeom ee;
-    ee.a = X7.p + X7.R * cfg_.ee_capsule_a_m;
-    ee.b = X7.p + X7.R * cfg_.ee_capsule_b_m;
-    ee.radius_m = cfg_.ee_radius_m;
+    BodyCapsule tool;
+    tool.a_m = cfg_.ee_capsule_a_m;
+    tool.b_m = cfg_.ee_capsule_b_m;
+    tool.radius_m = cfg_.ee_radius_m;
     ClosestPoints cp;
-    if (ok(closestPoints(ee, obstacle_, last_n_, cp))) {
+    if (ok(closestPoints(bodyCapsuleInBase(data_, kDof, tool), obstacle_, last_n_, cp))) {
       geometry_ok = true;
       last_n_ = cp.n;
       report.d_measured_m = cp.d_m;
@@ -596,25 +595,20 @@ void Controller::step(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs,
       v_obs_n = cp.n.dot(p_O_dot);
       // Never credit an obstacle moving away (a noisy velocity must not relax the limit).
       if (!cfg_.credit_receding_obstacle && v_obs_n > 0.0) v_obs_n = 0.0;
-      Mat6x7<double> Jc6;
-      const Vec3<double> c_body = X7.R.transpose() * (cp.c - X7.p);
-      Vec6<double> jdqd6 = Vec6<double>::Zero();
-      if (!ok(pointJacobian(model_, data_, kDof, c_body, Jc6)) ||
-          !ok(pointJdotQdot(model_, data_, kDof, c_body, qd, jdqd6))) {
+      // C is a material point of link_7 (fixed c_body during the tick): its predicted
+      // velocity needs dt Jdot qd besides dt J qdd (eq. 14, docs/controller.md).
+      ContactPointTerms contact;
+      if (!ok(contactPointTerms(model_, data_, kDof, cp.c, cp.n, qd, contact))) {
         geometry_ok = false;
       } else {
-        J_v = Jc6.topRows<3>();
-        J_C = cp.n.transpose() * J_v;
+        J_v = contact.J_v;
+        J_C = contact.J_C;
         JC_Minv.noalias() = J_C * Minv_;
-        // C is a material point of link_7 (fixed c_body during the tick): its predicted
-        // velocity needs dt Jdot qd besides dt J qdd (eq. 14, docs/controller.md).
-        jdot_qd_v = jdqd6.head<3>();
-        jdot_qd_n = cp.n.dot(jdot_qd_v);
-        if (!ok(equivalentMass(data_, J_C, m_eq))) {
-          // J_C ~ 0: C cannot move along n; any mass is "infinite". Use a huge mass so
-          // the row still bounds (the tiny) approach speed.
-          m_eq = 1e9;
-        }
+        jdot_qd_v = contact.jdot_qd_m_s2;
+        jdot_qd_n = contact.jdot_qd_n_m_s2;
+        // J_C ~ 0: C cannot move along n; any mass is "infinite". Use a huge mass so
+        // the row still bounds (the tiny) approach speed.
+        m_eq = contact.m_eq_ok ? contact.m_eq_kg : 1e9;
         if (obstacleFilterOn()) {
           // The filtered position is still uncertain, so n is: |n_true - n| <= delta
           // (obstacleNormalBound, core distance = d + radii). Make eq. 2, 3 hold for every

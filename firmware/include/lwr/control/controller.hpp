@@ -12,6 +12,7 @@
 
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
+#include "lwr/control/contact_point.hpp"
 #include "lwr/control/controller_config.hpp"
 #include "lwr/control/energy_constraint.hpp"
 #include "lwr/control/fault_flags.hpp"
