@@ -1,64 +1,68 @@
 #include "lwr/sim/closed_loop.hpp"
 
+#include <string>
+
 namespace lwr::sim {
 
-namespace {
+ClosedLoop::ClosedLoop(control::Controller& controller, hal::RobotHardware& hardware,
+                       SimRobotHardware& plant, StepGate* gate)
+    : app_(controller, hardware), hardware_(hardware), plant_(plant), gate_(gate) {}
 
-// The messages of the loop, kept across ticks: a skipped step holds the last command and
-// report, as the drive does.
-struct LoopMessages {
-  hal::JointStateMsg joint_state;
-  hal::ObstacleMsg obstacle;
-  hal::TorqueCommandMsg command;
-  control::StepReport report;
-};
-
-// Inputs of the tick, read once: a failed read is handed on as an invalid message.
-std::uint32_t readInputs(hal::RobotHardware& hw, LoopMessages& m) {
-  std::uint32_t faults = kHalFaultNone;
-  if (hw.readJointState(m.joint_state) != hal::HalStatus::kOk) {
-    m.joint_state.valid = false;
-    faults |= kHalFaultJointRead;
-  }
-  const hal::HalStatus obstacle_status = hw.readObstacle(m.obstacle);
-  if (obstacle_status != hal::HalStatus::kOk && obstacle_status != hal::HalStatus::kNoData) {
-    m.obstacle.valid = false;
-    faults |= kHalFaultObstacleRead;
-  }
-  return faults;
+app::AppStatus ClosedLoop::start(const control::ControllerConfig& cfg,
+                                 const control::TrajectoryParams& traj) {
+  const app::AppStatus configured = app_.configure(cfg, traj);
+  if (configured != app::AppStatus::kOk) return configured;
+  return app_.activate();
 }
 
-}  // namespace
-
-bool activateHardware(hal::RobotHardware& hardware) {
-  return hardware.configure() == hal::HalStatus::kOk && hardware.activate() == hal::HalStatus::kOk;
+// A tick whose step is skipped still samples the sensors (the bus keeps streaming); the
+// samples are lost, their HalStatus is reported as the application loop would.
+std::uint32_t ClosedLoop::dropInputs() {
+  const hal::HalStatus js = hardware_.readJointState(dropped_joint_state_);
+  const hal::HalStatus ob = hardware_.readObstacle(dropped_obstacle_);
+  return app::halStatusFaults(js, app::kAppJointReadFailed, app::kAppJointNoData) |
+         app::halStatusFaults(ob, app::kAppObstacleReadFailed, app::kAppObstacleNoData);
 }
 
-ClosedLoopResult runClosedLoop(const ClosedLoopParts& parts, long n_ticks, double dt_s,
-                               const std::vector<TickObserver*>& observers) {
+ClosedLoopResult ClosedLoop::run(long n_ticks, double dt_s,
+                                 const std::vector<TickObserver*>& observers) {
   ClosedLoopResult result;
-  LoopMessages m;
+  std::uint32_t missed_deadlines = 0;  // consecutive skipped steps before this tick
   for (long k = 0; k < n_ticks; ++k) {
     const double t = static_cast<double>(k) * dt_s;
-    std::uint32_t faults = readInputs(parts.hardware, m);
-    const bool stepped = parts.gate == nullptr || !parts.gate->skipControllerStep(t);
-    if (stepped) {
-      parts.controller.step(m.joint_state, m.obstacle, t, m.command, m.report);
-      if (parts.hardware.writeTorque(m.command) != hal::HalStatus::kOk) {
-        faults |= kHalFaultTorqueWrite;
-      }
-    } else {
+    std::uint32_t faults = app::kAppFaultNone;
+    bool stepped = false;
+    if (gate_ != nullptr && gate_->skipControllerStep(t)) {
+      faults = dropInputs();
+      ++missed_deadlines;
       ++result.skipped_ticks;
+    } else {
+      const app::TickResult tick = app_.tick(app::TickTiming{t, missed_deadlines});
+      faults = tick.faults;
+      stepped = tick.stepped;
+      missed_deadlines = 0;
     }
-    if (faults != kHalFaultNone) ++result.hal_fault_ticks;
-    result.hal_faults |= faults;
-    const TickView view{k, t, m.joint_state, m.obstacle, m.command, m.report, stepped, faults};
+    if ((faults & ~app::kAppNoticeMask) != 0u) ++result.fault_ticks;
+    result.faults |= faults & ~app::kAppNoticeMask;
+    const TickView view{
+        k, t, app_.jointState(), app_.obstacle(), app_.command(), app_.report(), stepped, faults};
     for (TickObserver* o : observers) o->beforeAdvance(view);
-    parts.plant.advance();
+    plant_.advance();
     for (TickObserver* o : observers) o->afterAdvance(view);
   }
   result.ticks = n_ticks;
+  result.final_state = app_.state();
   return result;
+}
+
+std::string appFaultNames(std::uint32_t faults) {
+  std::string names;
+  for (int i = 0; i < app::kNumAppFaults; ++i) {
+    if ((faults & (1u << i)) == 0u) continue;
+    if (!names.empty()) names += ",";
+    names += app::appFaultBitName(i);
+  }
+  return names;
 }
 
 }  // namespace lwr::sim

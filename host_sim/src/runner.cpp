@@ -61,6 +61,14 @@ void appendTimings(RunResult& r, double simulated_s, double wall_s, double cpu_s
   r.figures.emplace_back("real_time_factor_cpu", cpu_s > 0 ? simulated_s / cpu_s : kNaN);
 }
 
+// The application loop's faults (failed HAL calls, overruns, safe stop) are not part of
+// summary.json (its keys are fixed, docs/scenarios.md): they are reported on stderr.
+void reportLoopFaults(const std::string& file, const ClosedLoopResult& result) {
+  if (result.fault_ticks == 0) return;
+  std::fprintf(stderr, "%s: %ld ticks with application-loop faults (%s)\n", file.c_str(),
+               result.fault_ticks, appFaultNames(result.faults).c_str());
+}
+
 }  // namespace
 
 double RunResult::get(const std::string& key) const {
@@ -92,11 +100,13 @@ RunResult runScenario(const LoadedScenario& ls, const UrdfChain& chain, const Ru
   world.setState(sc.q0, sc.qd0);
   const JointLimits limits = jointLimitsOf(chain);
   SimRobotHardware hw(world, sc.sensed_obstacle, sc.sensor, limits.tau_max_Nm);
-  if (!activateHardware(hw)) throw std::runtime_error("sim backend failed to activate");
   auto ctrl = std::make_unique<control::Controller>();
-  if (!ok(ctrl->configure(ls.setup.config, ls.setup.trajectory))) {
+  ClosedLoop loop(*ctrl, hw, hw);
+  const app::AppStatus started = loop.start(ls.setup.config, ls.setup.trajectory);
+  if (started == app::AppStatus::kControllerRejected) {
     throw std::runtime_error(sc.file + ": the controller rejected the configuration");
   }
+  if (started != app::AppStatus::kOk) throw std::runtime_error("sim backend failed to activate");
   PlantProbe probe(world, *ctrl, sc.sensed_obstacle);
   ScenarioFigures figures(probe, hw, limits, ls);
   const std::string dir = opt.out_dir.empty() ? "" : opt.out_dir + "/" + sc.name;
@@ -110,14 +120,11 @@ RunResult runScenario(const LoadedScenario& ls, const UrdfChain& chain, const Ru
   const long n_ticks = std::lround(duration / dt);
   const double cpu0 = cpuNowSeconds();
   const auto wall0 = std::chrono::steady_clock::now();
-  const ClosedLoopResult loop = runClosedLoop({hw, hw, *ctrl}, n_ticks, dt, observers);
+  const ClosedLoopResult result = loop.run(n_ticks, dt, observers);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double cpu = cpuNowSeconds() - cpu0;
-  if (loop.hal_fault_ticks > 0) {
-    std::fprintf(stderr, "%s: %ld ticks with a failed HAL call (read/write status, flags 0x%x)\n",
-                 sc.file.c_str(), loop.hal_fault_ticks, loop.hal_faults);
-  }
+  reportLoopFaults(sc.file, result);
   logs = RunLogs{};  // close the files before summary.json
 
   RunResult r;

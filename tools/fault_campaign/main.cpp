@@ -16,12 +16,20 @@
 
 #include "campaign.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+namespace c = lwr::campaign;
+
+struct Options {
   std::string out = "fault_campaign_out", scen = LWR_SCENARIO_DIR, filter;
   int shard = 0, nshards = 1;
   double duration = -1.0;
   bool list = false;
   std::vector<std::string> merge;
+};
+
+// Returns 0 when the arguments are usable, else the exit code (2).
+int parseArgs(int argc, char** argv, Options& o) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -32,78 +40,101 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--out") {
-      out = next();
+      o.out = next();
     } else if (a == "--scenarios") {
-      scen = next();
+      o.scen = next();
     } else if (a == "--filter") {
-      filter = next();
+      o.filter = next();
     } else if (a == "--duration") {
-      duration = std::atof(next().c_str());
+      o.duration = std::atof(next().c_str());
     } else if (a == "--shard") {
       const std::string s = next();
-      if (std::sscanf(s.c_str(), "%d/%d", &shard, &nshards) != 2 || nshards < 1 || shard < 0 ||
-          shard >= nshards) {
+      if (std::sscanf(s.c_str(), "%d/%d", &o.shard, &o.nshards) != 2 || o.nshards < 1 ||
+          o.shard < 0 || o.shard >= o.nshards) {
         std::fprintf(stderr, "--shard I/N with 0 <= I < N\n");
         return 2;
       }
     } else if (a == "--list") {
-      list = true;
+      o.list = true;
     } else if (a == "--merge") {
-      while (i + 1 < argc && argv[i + 1][0] != '-') merge.push_back(argv[++i]);
+      while (i + 1 < argc && argv[i + 1][0] != '-') o.merge.push_back(argv[++i]);
     } else {
       std::fprintf(stderr, "unknown argument %s (see the header of main.cpp)\n", a.c_str());
       return 2;
     }
   }
+  return 0;
+}
+
+// The runs of this process: its shard of the matrix, filtered (baselines always kept).
+std::vector<c::RunSpec> selectRuns(const Options& o) {
+  const auto runs = c::buildMatrix(o.scen);
+  std::vector<c::RunSpec> todo;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (static_cast<int>(k % static_cast<std::size_t>(o.nshards)) != o.shard) continue;
+    const std::string id = runs[k].scenario_name + "/" + runs[k].fault.name;
+    if (!o.filter.empty() && id.find(o.filter) == std::string::npos && runs[k].fault.name != "none")
+      continue;
+    todo.push_back(runs[k]);
+  }
+  std::printf("matrix: %zu runs; this process: %zu\n", runs.size(), todo.size());
+  return todo;
+}
+
+void runAll(const std::vector<c::RunSpec>& todo, double duration, std::vector<c::RunRow>& rows) {
+  for (const auto& r : todo) {
+    auto spec = r;
+    if (duration > 0) spec.duration_s = duration;
+    rows.push_back(c::runOne(spec));
+    const auto& row = rows.back();
+    std::printf("%-2s %-32s viol %10.3g J (tol %.3g) min_d %7.3f contact %d flags %08x %.2fs\n",
+                row.scenario.c_str(), row.fault.c_str(), row.max_energy_violation_J,
+                row.tolerance_J, row.min_distance_m, row.contact ? 1 : 0, row.fault_flags,
+                row.wall_s);
+    std::fflush(stdout);
+  }
+}
+
+// Writes the tables and prints the failing rows; the exit code (1 if any row fails).
+int writeAndCheck(std::vector<c::RunRow>& rows, const std::string& out) {
+  c::markTaskCompletion(rows);
+  ::mkdir(out.c_str(), 0755);
+  c::writeCsv(rows, out + "/campaign.csv");
+  c::writeMarkdown(rows, out + "/campaign.md");
+  int fails = 0;
+  for (const auto& r : rows) {
+    const std::string why = c::checkRow(r);
+    if (!why.empty()) {
+      ++fails;
+      std::printf("FAIL %s / %s: %s\n", r.scenario.c_str(), r.fault.c_str(), why.c_str());
+    }
+  }
+  std::printf("%zu runs, %d failing; wrote %s/campaign.csv and %s/campaign.md\n", rows.size(),
+              fails, out.c_str(), out.c_str());
+  return fails == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (const int rc = parseArgs(argc, argv, o); rc != 0) return rc;
   try {
-    std::vector<lwr::campaign::RunRow> rows;
-    if (!merge.empty()) {
-      for (const auto& m : merge)
-        for (auto& r : lwr::campaign::readCsv(m)) rows.push_back(r);
+    std::vector<c::RunRow> rows;
+    if (!o.merge.empty()) {
+      for (const auto& m : o.merge)
+        for (auto& r : c::readCsv(m)) rows.push_back(r);
     } else {
-      const auto runs = lwr::campaign::buildMatrix(scen);
-      std::vector<lwr::campaign::RunSpec> todo;
-      for (std::size_t k = 0; k < runs.size(); ++k) {
-        if (static_cast<int>(k % nshards) != shard) continue;
-        const std::string id = runs[k].scenario_name + "/" + runs[k].fault.name;
-        if (!filter.empty() && id.find(filter) == std::string::npos && runs[k].fault.name != "none")
-          continue;
-        todo.push_back(runs[k]);
-      }
-      std::printf("matrix: %zu runs; this process: %zu\n", runs.size(), todo.size());
-      for (const auto& r : todo) {
-        if (list) {
+      const std::vector<c::RunSpec> todo = selectRuns(o);
+      if (o.list) {
+        for (const auto& r : todo)
           std::printf("%s %s %s\n", r.scenario_name.c_str(), r.fault.name.c_str(),
-                      lwr::campaign::toString(r.fault.category));
-          continue;
-        }
-        auto spec = r;
-        if (duration > 0) spec.duration_s = duration;
-        rows.push_back(lwr::campaign::runOne(spec));
-        const auto& row = rows.back();
-        std::printf("%-2s %-32s viol %10.3g J (tol %.3g) min_d %7.3f contact %d flags %08x %.2fs\n",
-                    row.scenario.c_str(), row.fault.c_str(), row.max_energy_violation_J,
-                    row.tolerance_J, row.min_distance_m, row.contact ? 1 : 0, row.fault_flags,
-                    row.wall_s);
-        std::fflush(stdout);
+                      c::toString(r.fault.category));
+        return 0;
       }
-      if (list) return 0;
+      runAll(todo, o.duration, rows);
     }
-    lwr::campaign::markTaskCompletion(rows);
-    ::mkdir(out.c_str(), 0755);
-    lwr::campaign::writeCsv(rows, out + "/campaign.csv");
-    lwr::campaign::writeMarkdown(rows, out + "/campaign.md");
-    int fails = 0;
-    for (const auto& r : rows) {
-      const std::string c = lwr::campaign::checkRow(r);
-      if (!c.empty()) {
-        ++fails;
-        std::printf("FAIL %s / %s: %s\n", r.scenario.c_str(), r.fault.c_str(), c.c_str());
-      }
-    }
-    std::printf("%zu runs, %d failing; wrote %s/campaign.csv and %s/campaign.md\n", rows.size(),
-                fails, out.c_str(), out.c_str());
-    return fails == 0 ? 0 : 1;
+    return writeAndCheck(rows, o.out);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

@@ -1,5 +1,6 @@
 #include "plant_meter.hpp"
 
+#include "lwr/control/contact_point.hpp"
 #include "lwr/control/controller.hpp"
 
 namespace lwr::campaign {
@@ -34,30 +35,26 @@ PlantMeter::PlantMeter(const control::ControllerConfig& cfg, const sim::faults::
   applyModelError(e, model_);
 }
 
+// The EE capsule of link_7 (the controller's, obstacle_geometry.hpp) -> closest points ->
+// J_C, m_eq at C with the plant's inertia (control::contactPointTerms, eq. 2, 3) -> v, S
+// (eq. 8) and E_lim(d) (eq. 4-7) of the true state.
 PlantMeter::Out PlantMeter::eval(const sim::Vec7d& q, const sim::Vec7d& qd,
                                  const control::ObstacleGeom& obs, const Vec3<double>& obs_vel) {
   Out o;
   if (!ok(updateModel(model_, data_, q, qd))) return o;
   o.ee = data_.ee_pose.p;
-  const Pose<double>& X7 = data_.body_pose[kDof];
-  control::CapsuleGeom ee;
-  ee.a = X7.p + X7.R * cfg_.ee_capsule_a_m;
-  ee.b = X7.p + X7.R * cfg_.ee_capsule_b_m;
-  ee.radius_m = cfg_.ee_radius_m;
+  const control::BodyCapsule ee{cfg_.ee_capsule_a_m, cfg_.ee_capsule_b_m, cfg_.ee_radius_m};
   control::ClosestPoints cp;
-  if (!ok(control::closestPoints(ee, obs, last_n_, cp))) return o;
+  if (!ok(control::closestPoints(control::bodyCapsuleInBase(data_, kDof, ee), obs, last_n_, cp)))
+    return o;
   last_n_ = cp.n;
   o.d = cp.d_m;
-  Mat6x7<double> J6;
-  const Vec3<double> c_body = X7.R.transpose() * (cp.c - X7.p);
-  if (!ok(pointJacobian(model_, data_, kDof, c_body, J6))) return o;
-  const Row7<double> J_C = cp.n.transpose() * J6.topRows<3>();
-  double m_eq = 0.0;
-  if (!ok(equivalentMass(data_, J_C, m_eq))) m_eq = 0.0;  // C cannot move along n
-  o.m_eq = m_eq;
-  o.v_arm = J_C.dot(qd);
+  control::ContactPointTerms terms;
+  if (!ok(control::contactPointTerms(model_, data_, kDof, cp.c, cp.n, qd, terms))) return o;
+  o.m_eq = terms.m_eq_kg;  // 0 when C cannot move along n
+  o.v_arm = terms.J_C.dot(qd);
   o.v = o.v_arm - cp.n.dot(obs_vel);
-  o.S = control::signedEnergy(m_eq, o.v);
+  o.S = control::signedEnergy(o.m_eq, o.v);
   const control::EnergyLimit el = control::energyLimit(cp.d_m, cfg_.energy);
   o.applies = el.applies;
   o.E_lim = el.E_lim_J;
@@ -72,11 +69,8 @@ PlantMeter::Body PlantMeter::closestBody(const sim::ArmGeometry& g, const sim::V
   control::ClosestPoints best_cp;
   auto consider = [&](int link, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double r) {
     if (link < 0 || link > kDof) return;
-    const Pose<double>& X = data_.body_pose[link];
-    control::CapsuleGeom c;
-    c.a = X.p + X.R * p0;
-    c.b = X.p + X.R * p1;
-    c.radius_m = r;
+    const control::CapsuleGeom c =
+        control::bodyCapsuleInBase(data_, link, control::BodyCapsule{p0, p1, r});
     control::ClosestPoints cp;
     if (!ok(control::closestPoints(c, obs, Vec3<double>::UnitX(), cp))) return;
     if (best.link < 0 || cp.d_m < best.d) {
@@ -88,15 +82,13 @@ PlantMeter::Body PlantMeter::closestBody(const sim::ArmGeometry& g, const sim::V
   for (const auto& c : g.capsules) consider(c.link, c.p0_m, c.p1_m, c.radius_m);
   for (const auto& sp : g.spheres) consider(sp.link, sp.center_m, sp.center_m, sp.radius_m);
   if (best.link < 0) return best;
-  const Pose<double>& X = data_.body_pose[best.link];
   double v_arm = 0.0, m_eq = 0.0;
-  if (best.link > 0) {
-    Mat6x7<double> J6;
-    const Vec3<double> c_body = X.R.transpose() * (best_cp.c - X.p);
-    if (!ok(pointJacobian(model_, data_, best.link, c_body, J6))) return Body{};
-    const Row7<double> J_C = best_cp.n.transpose() * J6.topRows<3>();
-    if (!ok(equivalentMass(data_, J_C, m_eq))) m_eq = 0.0;
-    v_arm = J_C.dot(qd);
+  if (best.link > 0) {  // link_0 is fixed: m_eq = 0, v_arm = 0 (see the header)
+    control::ContactPointTerms terms;
+    if (!ok(control::contactPointTerms(model_, data_, best.link, best_cp.c, best_cp.n, qd, terms)))
+      return Body{};
+    m_eq = terms.m_eq_kg;  // 0 when C cannot move along n
+    v_arm = terms.J_C.dot(qd);
   }
   best.m_eq = m_eq;
   best.v = v_arm - best_cp.n.dot(obs_vel);

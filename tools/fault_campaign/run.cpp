@@ -193,24 +193,28 @@ RunRow runOne(const RunSpec& spec) {
   const Vec7d tau_max = nominalTorqueLimits();
   sim::SimRobotHardware backend(world, sensed, sim::SensorSpec{}, tau_max);
   f::FaultyRobotHardware hw(backend, fcx, tau_max, wc.control_dt_s);
-  if (!sim::activateHardware(hw)) throw std::runtime_error("backend failed to activate");
   auto ctrl = std::make_unique<control::Controller>();
-  if (!ok(ctrl->configure(cfg, ls.setup.trajectory))) {
+  TickFaultGate gate(hw);
+  sim::ClosedLoop loop(*ctrl, hw, backend, &gate);
+  const app::AppStatus started = loop.start(cfg, ls.setup.trajectory);
+  if (started == app::AppStatus::kControllerRejected) {
     throw std::runtime_error(sc.file + ": controller rejected the configuration");
   }
+  if (started != app::AppStatus::kOk) throw std::runtime_error("backend failed to activate");
   PlantMeter meter(cfg, fc.plant);
   const double dt = wc.control_dt_s;
   const long n_ticks = std::lround(spec.duration_s / dt);
   RunRow row = startRow(spec, cfg, n_ticks);
   RunMeter run_meter({world, sensed, fc.has_human, wc.geometry, tau_max, ls.setup.trajectory, dt},
                      meter, row);
-  TickFaultGate gate(hw);
-  const sim::ClosedLoopResult loop =
-      sim::runClosedLoop({hw, backend, *ctrl, &gate}, n_ticks, dt, {&run_meter});
-  row.skipped_ticks = loop.skipped_ticks;
-  if (loop.hal_fault_ticks > 0) {
-    std::fprintf(stderr, "%s / %s: %ld ticks with a failed HAL call (flags 0x%x)\n",
-                 row.scenario.c_str(), row.fault.c_str(), loop.hal_fault_ticks, loop.hal_faults);
+  const sim::ClosedLoopResult result = loop.run(n_ticks, dt, {&run_meter});
+  row.skipped_ticks = result.skipped_ticks;
+  // The application loop's faults have no column in campaign.csv (its format is read back
+  // by --merge): reported on stderr.
+  if (result.fault_ticks > 0) {
+    std::fprintf(stderr, "%s / %s: %ld ticks with application-loop faults (%s)\n",
+                 row.scenario.c_str(), row.fault.c_str(), result.fault_ticks,
+                 sim::appFaultNames(result.faults).c_str());
   }
   finishRow(row);
   row.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

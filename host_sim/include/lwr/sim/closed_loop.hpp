@@ -1,6 +1,10 @@
-// The closed-loop simulation driver: the firmware controller and the ODE plant stepped
-// together in lock-step at the control rate (docs/scenarios.md). Per tick k (t = k dt):
-//   read joint state, read obstacle -> controller step -> write torque   (the application loop)
+// The closed-loop simulation driver: the firmware's application loop (lwr/app/
+// application_loop.hpp: read joint state and obstacle once -> Controller::step -> command
+// check -> writeTorque, every HalStatus turned into named AppFault flags) and the ODE plant
+// stepped together in lock-step at the control rate (docs/scenarios.md). Per tick k
+// (t = k dt):
+//   the application loop's tick (or, when the gate skips the step, the tick's inputs read
+//   and dropped: the drive holds the last command, the sensors keep sampling)
 //   observers: beforeAdvance (plant still at the state of the start of the tick)
 //   plant advanced one control period with the written torque held
 //   observers: afterAdvance  (plant at the state of the end of the tick, contacts of the step)
@@ -9,36 +13,26 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
+#include "lwr/app/application_loop.hpp"
 #include "lwr/control/controller.hpp"
 #include "lwr/hal/interfaces.hpp"
 #include "lwr/sim/sim_hardware.hpp"
 
 namespace lwr::sim {
 
-// HAL calls of a tick that did not succeed (bit flags of TickView::hal_faults). A read that
-// fails hands the controller an invalid message (valid = false), so the controller's own
-// fault logic (kJointStateInvalid, kObstacleStale, ...) decides the safe reaction; a write
-// that fails leaves the drive holding its previous command. kNoData from the obstacle sensor
-// ("nothing new this tick") is not a fault.
-enum HalFault : std::uint32_t {
-  kHalFaultNone = 0u,
-  kHalFaultJointRead = 1u << 0,
-  kHalFaultObstacleRead = 1u << 1,
-  kHalFaultTorqueWrite = 1u << 2,
-};
-
 // What observers see of one tick. References stay valid for the duration of the call only.
 struct TickView {
   long k = 0;
   double t_s = 0.0;
-  const hal::JointStateMsg& joint_state;  // as read by the controller
-  const hal::ObstacleMsg& obstacle;       // as read by the controller
-  const hal::TorqueCommandMsg& command;   // the last command written (held when !stepped)
+  const hal::JointStateMsg& joint_state;  // as handed to the controller (last stepped tick)
+  const hal::ObstacleMsg& obstacle;       // as handed to the controller (last stepped tick)
+  const hal::TorqueCommandMsg& command;   // the last command computed (held when !stepped)
   const control::StepReport& report;      // this tick's (the previous one when !stepped)
-  bool stepped = true;                    // false: the controller step was skipped this tick
-  std::uint32_t hal_faults = kHalFaultNone;
+  bool stepped = true;                    // false: the controller step did not run this tick
+  std::uint32_t app_faults = app::kAppFaultNone;  // app::AppFault bits (notices included)
 };
 
 class TickObserver {
@@ -51,7 +45,7 @@ class TickObserver {
 };
 
 // Decides per tick whether the controller step runs (a missed deadline: the drive holds the
-// last command). The fault campaign's tick-fault injector; nullptr in the driver: always run.
+// last command). The fault campaign's tick-fault injector; none: always run.
 class StepGate {
  public:
   virtual bool skipControllerStep(double t_s) = 0;
@@ -60,28 +54,42 @@ class StepGate {
   ~StepGate() = default;
 };
 
-// The parts of one closed loop. `hardware` is what the controller reads and writes: the
-// plant backend itself or a decorator around it (fault injection); `plant` is advanced.
-struct ClosedLoopParts {
-  hal::RobotHardware& hardware;
-  SimRobotHardware& plant;
-  control::Controller& controller;
-  StepGate* gate = nullptr;
-};
-
 struct ClosedLoopResult {
   long ticks = 0;
-  long skipped_ticks = 0;                    // controller steps skipped by the gate
-  long hal_fault_ticks = 0;                  // ticks with hal_faults != 0
-  std::uint32_t hal_faults = kHalFaultNone;  // OR over the run
+  long skipped_ticks = 0;                     // controller steps skipped by the gate
+  long fault_ticks = 0;                       // ticks with an AppFault other than a notice
+  std::uint32_t faults = app::kAppFaultNone;  // OR of those AppFaults over the run
+  app::AppState final_state = app::AppState::kUnconfigured;
 };
 
-// Runs n_ticks ticks of dt_s from the plant's current state; observers are called in order.
-// The hardware must be active (activateHardware()).
-ClosedLoopResult runClosedLoop(const ClosedLoopParts& parts, long n_ticks, double dt_s,
-                               const std::vector<TickObserver*>& observers);
+class ClosedLoop {
+ public:
+  // `hardware` is what the firmware reads and writes: the plant backend itself or a
+  // decorator around it (fault injection); `plant` is advanced. All are the caller's.
+  ClosedLoop(control::Controller& controller, hal::RobotHardware& hardware, SimRobotHardware& plant,
+             StepGate* gate = nullptr);
 
-// configure() + activate() of the hardware; false if either does not return kOk.
-bool activateHardware(hal::RobotHardware& hardware);
+  // The application loop's configure (controller + backend) and activate: kOk or why not.
+  [[nodiscard]] app::AppStatus start(const control::ControllerConfig& cfg,
+                                     const control::TrajectoryParams& traj);
+
+  // n_ticks ticks of dt_s from the plant's current state; observers are called in order.
+  ClosedLoopResult run(long n_ticks, double dt_s, const std::vector<TickObserver*>& observers);
+
+  const app::ApplicationLoop& application() const { return app_; }
+
+ private:
+  std::uint32_t dropInputs();
+
+  app::ApplicationLoop app_;
+  hal::RobotHardware& hardware_;
+  SimRobotHardware& plant_;
+  StepGate* gate_;
+  hal::JointStateMsg dropped_joint_state_{};
+  hal::ObstacleMsg dropped_obstacle_{};
+};
+
+// Names of the AppFault bits set in `faults`, comma-separated (for messages).
+std::string appFaultNames(std::uint32_t faults);
 
 }  // namespace lwr::sim
