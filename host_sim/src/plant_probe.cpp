@@ -44,10 +44,11 @@ void PlantProbe::afterAdvance(const TickView& /*tick*/) {
 JointLimits jointLimitsOf(const UrdfChain& chain) {
   JointLimits l;
   for (int i = 0; i < 7; ++i) {
-    l.tau_max_Nm[i] = chain.joints[i].effort_Nm;
-    l.qd_max_rad_s[i] = chain.joints[i].velocity_rad_s;
-    l.q_min_rad[i] = chain.joints[i].lower_rad;
-    l.q_max_rad[i] = chain.joints[i].upper_rad;
+    const UrdfJoint& j = chain.joints[static_cast<std::size_t>(i)];
+    l.tau_max_Nm[i] = j.effort_Nm;
+    l.qd_max_rad_s[i] = j.velocity_rad_s;
+    l.q_min_rad[i] = j.lower_rad;
+    l.q_max_rad[i] = j.upper_rad;
   }
   return l;
 }

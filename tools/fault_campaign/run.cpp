@@ -147,7 +147,8 @@ sim::WorldConfig runWorld(const control::ControllerConfig& cfg, const sim::Loade
 
 Vec7d nominalTorqueLimits() {
   Vec7d tau_max;
-  for (int i = 0; i < 7; ++i) tau_max[i] = nominalChain().joints[i].effort_Nm;
+  for (int i = 0; i < 7; ++i)
+    tau_max[i] = nominalChain().joints[static_cast<std::size_t>(i)].effort_Nm;
   return tau_max;
 }
 

@@ -177,17 +177,18 @@ void RunMeter::recordContact(long k) {
       acc_max += h.retreat_accel_max;
     }
   }
-  row_.pre_contact_braking_fraction = static_cast<double>(brk) / n;
+  const double n_ticks = static_cast<double>(n);
+  row_.pre_contact_braking_fraction = static_cast<double>(brk) / n_ticks;
   row_.pre_contact_max_torque_ratio = maxr;
-  row_.pre_contact_full_torque_fraction = static_cast<double>(full) / n;
-  row_.pre_contact_retreat_fraction = static_cast<double>(retreat) / n;
+  row_.pre_contact_full_torque_fraction = static_cast<double>(full) / n_ticks;
+  row_.pre_contact_retreat_fraction = static_cast<double>(retreat) / n_ticks;
   row_.pre_contact_infeasible_ticks = infeasible;
   if (infeasible > 0) {
     row_.pre_contact_retreat_accel_m_s2 = acc / infeasible;
     row_.pre_contact_retreat_accel_max_m_s2 = acc_max / infeasible;
   }
   const Hist& oldest = hist_[slot(k - n + 1)];
-  row_.pre_contact_arm_decel_m_s2 = (oldest.v_arm - pe_.v_arm) / (n * ctx_.dt_s);
+  row_.pre_contact_arm_decel_m_s2 = (oldest.v_arm - pe_.v_arm) / (n_ticks * ctx_.dt_s);
 }
 
 }  // namespace lwr::campaign
