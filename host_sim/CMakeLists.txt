@@ -24,6 +24,10 @@ target_link_libraries(lwr_sim_core PUBLIC PkgConfig::ODE tinyxml2::tinyxml2)
 add_library(lwr_sim STATIC
   src/sim_hardware.cpp
   src/controller_adapter.cpp
+  src/closed_loop.cpp
+  src/plant_probe.cpp
+  src/scenario_figures.cpp
+  src/run_logs.cpp
   src/runner.cpp)
 add_library(lwr::sim ALIAS lwr_sim)
 target_link_libraries(lwr_sim PUBLIC lwr::sim_core lwr::interfaces lwr::firmware)

@@ -9,5 +9,6 @@ lwr_add_gtest(NAME sim_plant_vs_model_test SOURCES test_plant_vs_model.cpp
 lwr_add_gtest(NAME sim_scenario_test SOURCES test_scenarios.cpp LIBS lwr::sim LABELS sim TIMEOUT 600)
 lwr_add_gtest(NAME sim_parser_test SOURCES test_scenario_parser.cpp LIBS lwr::sim LABELS sim)
 lwr_add_gtest(NAME sim_hardware_test SOURCES test_sim_hardware.cpp LIBS lwr::sim LABELS sim)
+lwr_add_gtest(NAME sim_closed_loop_test SOURCES test_closed_loop.cpp LIBS lwr::sim LABELS sim)
 lwr_add_gtest(NAME sim_determinism_test SOURCES test_determinism.cpp LIBS lwr::sim LABELS sim)
 lwr_add_benchmark(NAME bench_sim_rtf SOURCES bench_sim_rtf.cpp LIBS lwr::sim)
