@@ -143,6 +143,38 @@ foreach(_sc IN LISTS _lwr_replay_scenarios)
   endif()
 endforeach()
 
+# Step budget against a worst-case hunt, and replay equivalence on random inputs
+# (budget_search.cpp): the host build searches short abrupt input sequences (seeded,
+# deterministic; random, then mutations of the worst by solver effort) and writes the worst
+# 200 (hunt.bundle) and >= 10 000 random ticks over every variant and fault condition
+# (random.bundle) into LWR_REPLAY_DIR with its own outputs. Every configuration replays
+# both: the host bit for bit, the cross builds within the replay tolerance, and the M7
+# image fails when a hunted step exceeds 320 000 instructions. CI searches
+# LWR_BUDGET_SEARCH_CANDIDATES candidates; a deep manual run:
+#   budget_search DIR --candidates 200000
+set(LWR_BUDGET_SEARCH_CANDIDATES 4000 CACHE STRING "Candidates of the budget hunt in CTest")
+if(LWR_PLATFORM STREQUAL "host")
+  add_executable(budget_search budget_search.cpp)
+  target_link_libraries(budget_search PRIVATE lwr_firmware lwr_firmware_flags)
+  target_include_directories(budget_search PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME budget_search_record
+    COMMAND sh -c "mkdir -p ${LWR_REPLAY_DIR} && $<TARGET_FILE:budget_search> ${LWR_REPLAY_DIR} --candidates ${LWR_BUDGET_SEARCH_CANDIDATES}")
+  set_tests_properties(budget_search_record PROPERTIES LABELS "targets;replay;budget"
+    FIXTURES_SETUP replay_hunt TIMEOUT 300)
+endif()
+add_test(NAME target_replay_hunt COMMAND target_replay ${LWR_REPLAY_DIR}/hunt.bundle budget)
+add_test(NAME target_replay_random
+  COMMAND target_replay ${LWR_REPLAY_DIR}/random.bundle equivalence)
+foreach(_t target_replay_hunt target_replay_random)
+  set_tests_properties(${_t} PROPERTIES LABELS "targets;replay;budget" TIMEOUT 600)
+  if(NOT LWR_REPLAY_REQUIRED)
+    set_tests_properties(${_t} PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
+  if(LWR_PLATFORM STREQUAL "host")
+    set_tests_properties(${_t} PROPERTIES FIXTURES_REQUIRED replay_hunt)
+  endif()
+endforeach()
+
 # Frozen behaviour: packs recorded once (tests/targets/golden/README.md) and committed, so
 # that a refactor is checked against the controller as it was, not against itself. The host
 # must reproduce their torques, status words and fault flags bit for bit; aarch64 within

@@ -8,6 +8,11 @@
 //   f64 config[config_doubles]   (visitConfig order below),
 //   f64 record[ticks][kReplayFields]
 //
+// A bundle holds many short packs, each with its own configuration (budget_search.cpp:
+// the hunted worst sequences and the random equivalence sequences):
+//
+//   u32 magic 'LWRB', u32 bundle version, u32 packs, then `packs` packs as above.
+//
 // visitConfig lists EVERY field of ControllerConfig and TrajectoryParams. A field added to
 // the controller and missing here keeps its default on the replaying side: the host replay
 // test (bitwise identical torques required) then fails, so the list cannot silently rot.
@@ -25,6 +30,8 @@ inline constexpr std::uint32_t kReplayMagic = 0x5052574CU;  // "LWRP"
 inline constexpr std::uint32_t kReplayVersion = 1;
 inline constexpr int kReplayFields = 44;
 inline constexpr int kMaxConfigDoubles = 512;
+inline constexpr std::uint32_t kBundleMagic = 0x4252574CU;  // "LWRB"
+inline constexpr std::uint32_t kBundleVersion = 1;
 
 // Fields added to ControllerConfig while the control area works on it (time scaling, limit
 // margin): visited when the header has them, so this file builds against both the
@@ -186,6 +193,29 @@ inline void decodeTick(const double* f, ReplayTick& t) {
   for (int j = 0; j < kDof; ++j) t.tau_Nm(j) = f[i++];
   t.status_word = static_cast<std::uint32_t>(f[i++]);
   t.fault_flags = static_cast<std::uint32_t>(f[i++]);
+}
+
+// The inverse of decodeTick (tick index k in f[0]); the outputs are the command's.
+inline void encodeTick(int k, const ReplayTick& t, double* f) {
+  int i = 0;
+  f[i++] = static_cast<double>(k);
+  f[i++] = t.now_s;
+  f[i++] = t.js.stamp_s;
+  f[i++] = t.js.valid ? 1.0 : 0.0;
+  for (int j = 0; j < kDof; ++j) f[i++] = t.js.q_rad(j);
+  for (int j = 0; j < kDof; ++j) f[i++] = t.js.qd_rad_s(j);
+  f[i++] = t.ob.stamp_s;
+  f[i++] = t.ob.valid ? 1.0 : 0.0;
+  f[i++] = t.ob.has_velocity ? 1.0 : 0.0;
+  f[i++] = static_cast<double>(static_cast<int>(t.ob.shape));
+  for (int j = 0; j < 3; ++j) f[i++] = t.ob.position_m(j);
+  for (int j = 0; j < 3; ++j) f[i++] = t.ob.velocity_m_s(j);
+  f[i++] = t.ob.radius_m;
+  for (int j = 0; j < 3; ++j) f[i++] = t.ob.half_extents_m(j);
+  for (int j = 0; j < 3; ++j) f[i++] = t.ob.segment_end_m(j);
+  for (int j = 0; j < kDof; ++j) f[i++] = t.tau_Nm(j);
+  f[i++] = static_cast<double>(t.status_word);
+  f[i++] = static_cast<double>(t.fault_flags);
 }
 
 }  // namespace lwr::targets

@@ -1,17 +1,23 @@
-// Replay equivalence (issue 6): feeds the inputs of a simulator replay trace (packed by
-// replay_pack.cpp) to the controller built for THIS target and compares every tick with
-// the host's outputs: torques within 1e-9 relative (to max(1 N.m, |tau|_inf)), status word
-// and fault flags exactly. On the host build the same program must reproduce the trace
-// bit for bit (it is the same code and the same arithmetic). On the Cortex-M7 image every
-// step is also counted (QEMU -icount: instructions) against the 320 000 budget.
-// Coverage of the window (issue 6: the replay must exercise the energy constraint):
+// Replay equivalence: feeds the inputs of a replay pack to the controller built for THIS
+// target and compares every tick with the host's outputs: torques within 1e-9 relative (to
+// max(1 N.m, |tau|_inf)), status word and fault flags exactly. On the host build the same
+// program must reproduce the pack bit for bit (it is the same code and the same
+// arithmetic). On the Cortex-M7 image every step is also counted (QEMU -icount:
+// instructions) against the 320 000 budget.
+//
 //   target_replay PACK [MIN_BINDING_TICKS [stop]]
-// requires at least MIN_BINDING_TICKS ticks where the energy constraint binds at the
-// applied torque (StepReport::constraint_binding, eq. 10/14), and with "stop" that the
-// end-effector comes to rest at d_safe (min d within [d_safe - 2 mm, d_safe + 5 mm], the
-// scenario E stop). The M7 image reports instructions worst/median over all ticks and
-// over the binding ticks.
-// Exit 77 = pack missing (CTest: skipped, or failed when configured with CI=true).
+//     A simulator trace (replay_pack.cpp). Coverage of the window (the replay must
+//     exercise the energy constraint): at least MIN_BINDING_TICKS ticks where the energy
+//     constraint binds at the applied torque (StepReport::constraint_binding, eq. 10/14),
+//     and with "stop" the end-effector comes to rest at d_safe (min d within
+//     [d_safe - 2 mm, d_safe + 5 mm], the scenario E stop).
+//   target_replay BUNDLE [budget | equivalence]
+//     Many short sequences, each with its own configuration (replay_format.hpp "bundle",
+//     written by budget_search.cpp): the controller is configured afresh for each. With
+//     "budget" (default) the M7 image also fails when a step exceeds 320 000
+//     instructions; "equivalence" checks the outputs only.
+// The M7 image reports instructions worst/median/p99 over all ticks (and over the binding
+// ticks). Exit 77 = pack missing (CTest: skipped, or failed when configured with CI=true).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -75,16 +81,149 @@ bool readAll(File f, void* buf, std::size_t n) { return std::fread(buf, 1, n, f)
 void closePack(File f) { std::fclose(f); }
 #endif
 
-}  // namespace
+// Everything measured over the replayed ticks (all packs of a bundle together).
+struct Totals {
+  std::uint32_t ticks = 0;
+  double max_rel = 0.0;
+  std::uint32_t worst_tick = 0, status_mismatch = 0, fault_mismatch = 0, bitwise_equal = 0;
+  std::uint32_t binding_ticks = 0, applies_ticks = 0;
+  double min_d_m = 1e300;
+  std::uint32_t min_d_tick = 0;
+  std::uint32_t first_mismatch_tick = 0xFFFFFFFFU;
+  std::uint64_t max_instructions = 0, max_binding_instructions = 0;
+  std::uint32_t max_instructions_tick = 0;
+  std::uint32_t over_budget_ticks = 0;
+  int samples = 0, binding_samples = 0;
+};
 
-int main(int argc, char** argv) {
-  const char* path = argc > 1 ? argv[1] : nullptr;
-  const char* min_binding_arg = argc > 2 ? argv[2] : nullptr;
-  const char* stop_arg = argc > 3 ? argv[3] : nullptr;
+// One controller step, counted on the M7 (0 elsewhere).
+std::uint64_t countedStep(const tgt::ReplayTick& tick) {
+#if defined(LWR_TARGET_CORTEX_M7)
+  const std::uint64_t t0 = lwr::hal::cortex_m7::instructionsNow();
+  g_ctrl.step(tick.js, tick.ob, tick.now_s, g_cmd, g_report);
+  return lwr::hal::cortex_m7::instructionsNow() - t0;
+#else
+  g_ctrl.step(tick.js, tick.ob, tick.now_s, g_cmd, g_report);
+  return 0;
+#endif
+}
+
+void recordInstructions(std::uint64_t n, Totals& t) {
+  if (n > t.max_instructions) {
+    t.max_instructions = n;
+    t.max_instructions_tick = t.ticks;
+  }
+  t.over_budget_ticks += n > kBudgetInstructions ? 1U : 0U;
+  if (t.samples < kMaxSamples) g_samples[t.samples++] = static_cast<std::uint32_t>(n);
+  if (g_report.constraint_binding) {
+    t.max_binding_instructions = std::max(t.max_binding_instructions, n);
+    if (t.binding_samples < kMaxSamples) {
+      g_binding_samples[t.binding_samples++] = static_cast<std::uint32_t>(n);
+    }
+  }
+}
+
+void compareTick(const tgt::ReplayTick& tick, Totals& t) {
+  t.binding_ticks += g_report.constraint_binding ? 1U : 0U;
+  t.applies_ticks += g_report.constraint_applies ? 1U : 0U;
+  if (g_report.obstacle_known && g_report.d_m < t.min_d_m) {
+    t.min_d_m = g_report.d_m;
+    t.min_d_tick = t.ticks;
+  }
+  const double scale = std::max(1.0, tick.tau_Nm.cwiseAbs().maxCoeff());
+  const double rel = (g_cmd.tau_Nm - tick.tau_Nm).cwiseAbs().maxCoeff() / scale;
+  if (!(rel <= t.max_rel)) {  // NaN-safe: a NaN difference becomes the worst
+    t.max_rel = std::isnan(rel) ? 1e300 : rel;
+    t.worst_tick = t.ticks;
+  }
+  t.bitwise_equal += std::memcmp(g_cmd.tau_Nm.data(), tick.tau_Nm.data(), sizeof(double) * 7) == 0;
+  const bool status_differs = g_cmd.status_word != tick.status_word;
+  const bool faults_differ = g_cmd.fault_flags != tick.fault_flags;
+  t.status_mismatch += status_differs ? 1U : 0U;
+  t.fault_mismatch += faults_differ ? 1U : 0U;
+  if ((status_differs || faults_differ || rel > kRelTolerance) &&
+      t.first_mismatch_tick == 0xFFFFFFFFU) {
+    t.first_mismatch_tick = t.ticks;
+  }
+}
+
+// Reads one pack (header, configuration, ticks) from the current position of `f`,
+// configures the controller with its configuration and replays its ticks.
+bool replayPack(File f, Totals& t) {
+  std::uint32_t head[4] = {};
+  if (!LWR_TT_CHECK(readAll(f, head, sizeof head))) return false;
+  if (!LWR_TT_CHECK(head[0] == tgt::kReplayMagic && head[1] == tgt::kReplayVersion)) return false;
+  const int n_config = static_cast<int>(head[2]);
+  if (!LWR_TT_CHECK(n_config <= tgt::kMaxConfigDoubles)) return false;
+  if (!LWR_TT_CHECK(readAll(f, g_config, sizeof(double) * static_cast<std::size_t>(n_config)))) {
+    return false;
+  }
+  tgt::ConfigReader reader{g_config, n_config};
+  tgt::visitConfig(reader, g_cfg, g_traj);
+  LWR_TT_CHECK(!reader.overrun && reader.n == n_config);  // same field list on both sides
+  LWR_TT_CHECK(lwr::ok(g_ctrl.configure(g_cfg, g_traj)));
+  tgt::ReplayTick tick;
+  for (std::uint32_t k = 0; k < head[3]; ++k) {
+    if (!LWR_TT_CHECK(readAll(f, g_record, sizeof g_record))) return false;
+    tgt::decodeTick(g_record, tick);
+    const std::uint64_t n = countedStep(tick);
+#if defined(LWR_TARGET_CORTEX_M7)
+    recordInstructions(n, t);
+#else
+    (void)n;
+#endif
+    compareTick(tick, t);
+    ++t.ticks;
+  }
+  return true;
+}
+
+void reportTotals(const Totals& t) {
+  lwr::tt::metricUint("replay_ticks", t.ticks);
+  lwr::tt::metric("replay_max_rel_torque_diff", t.max_rel);
+  lwr::tt::metricUint("replay_worst_tick", t.worst_tick);
+  lwr::tt::metricUint("replay_bitwise_equal_ticks", t.bitwise_equal);
+  lwr::tt::metricUint("replay_status_mismatches", t.status_mismatch);
+  lwr::tt::metricUint("replay_fault_mismatches", t.fault_mismatch);
+  if (t.first_mismatch_tick != 0xFFFFFFFFU) {
+    lwr::tt::metricUint("replay_first_mismatch_tick", t.first_mismatch_tick);
+  }
+  lwr::tt::metricUint("replay_constraint_applies_ticks", t.applies_ticks);
+  lwr::tt::metricUint("replay_constraint_binding_ticks", t.binding_ticks);
+  lwr::tt::metric("replay_min_distance_m", t.min_d_m);
+  lwr::tt::metricUint("replay_min_distance_tick", t.min_d_tick);
+}
+
+// Instruction counts of the M7 image: worst / median / p99 over all ticks and binding ticks.
+[[maybe_unused]] void reportInstructions(Totals& t) {
+  if (t.samples == 0) return;
+  std::sort(g_samples, g_samples + t.samples);
+  lwr::tt::metricUint("replay_step_instructions_max", t.max_instructions);
+  lwr::tt::metricUint("replay_step_instructions_max_tick", t.max_instructions_tick);
+  lwr::tt::metricUint("replay_step_instructions_median", g_samples[t.samples / 2]);
+  lwr::tt::metricUint("replay_step_instructions_p99", g_samples[(t.samples * 99) / 100]);
+  lwr::tt::metricUint("replay_steps_over_budget", t.over_budget_ticks);
+  if (t.binding_samples > 0) {
+    std::sort(g_binding_samples, g_binding_samples + t.binding_samples);
+    lwr::tt::metricUint("replay_binding_step_instructions_max", t.max_binding_instructions);
+    lwr::tt::metricUint("replay_binding_step_instructions_median",
+                        g_binding_samples[t.binding_samples / 2]);
+  }
+}
+
+struct Args {
+  const char* path = nullptr;
+  const char* words[3] = {nullptr, nullptr, nullptr};
+};
+
+Args readArgs(int argc, char** argv) {
+  Args a;
+  a.path = argc > 1 ? argv[1] : nullptr;
+  for (int i = 0; i < 3; ++i) a.words[i] = argc > 2 + i ? argv[2 + i] : nullptr;
 #if defined(LWR_TARGET_CORTEX_M7)
   static char cmdline[512];
   if (lwr::hal::cortex_m7::commandLine(cmdline, sizeof cmdline) > 0) {
-    // "image pack [min_binding [stop]]": split in place at spaces.
+    // "image pack [word [word]]": split in place at spaces.
     const char* words[4] = {nullptr, nullptr, nullptr, nullptr};
     int n_words = 0;
     char* c = cmdline;
@@ -94,125 +233,102 @@ int main(int argc, char** argv) {
       words[n_words++] = c;
       while (*c != ' ' && *c != '\0') ++c;
     }
-    path = words[1];
-    min_binding_arg = words[2];
-    stop_arg = words[3];
+    a.path = words[1];
+    a.words[0] = words[2];
+    a.words[1] = words[3];
+    a.words[2] = nullptr;
   }
 #endif
-  const int min_binding = min_binding_arg != nullptr ? parseCount(min_binding_arg) : 0;
-  const bool require_stop = stop_arg != nullptr && std::strcmp(stop_arg, "stop") == 0;
-  if (min_binding < 0 || (stop_arg != nullptr && !require_stop)) {
+  return a;
+}
+
+// A simulator trace: one pack, coverage requirements of the scenario.
+int replayTrace(File f, const Args& a) {
+  const int min_binding = a.words[0] != nullptr ? parseCount(a.words[0]) : 0;
+  const bool require_stop = a.words[1] != nullptr && std::strcmp(a.words[1], "stop") == 0;
+  if (min_binding < 0 || (a.words[1] != nullptr && !require_stop)) {
     lwr::tt::print("usage: target_replay PACK [MIN_BINDING_TICKS [stop]]\n");
+    closePack(f);
     return 2;
   }
-  if (path == nullptr || path[0] == '\0') {
-    lwr::tt::print("usage: target_replay PACK\n");
+  Totals t;
+  (void)replayPack(f, t);
+  closePack(f);
+  reportTotals(t);
+  LWR_TT_CHECK(t.binding_ticks >= static_cast<std::uint32_t>(min_binding));
+  if (require_stop) {  // scenario E: stops at d_safe, never inside it (beyond 2 mm)
+    LWR_TT_CHECK(t.min_d_m <= g_cfg.energy.d_safe_m + 0.005);
+    LWR_TT_CHECK(t.min_d_m >= g_cfg.energy.d_safe_m - 0.002);
+  }
+  LWR_TT_CHECK(t.ticks >= 2000U);  // >= 2 s of the scenario
+  LWR_TT_CHECK(t.max_rel <= kRelTolerance);
+  LWR_TT_CHECK(t.status_mismatch == 0U);
+  LWR_TT_CHECK(t.fault_mismatch == 0U);
+#if defined(LWR_REPLAY_EXPECT_BITWISE)
+  LWR_TT_CHECK(t.bitwise_equal == t.ticks);
+#endif
+#if defined(LWR_TARGET_CORTEX_M7)
+  reportInstructions(t);
+  LWR_TT_CHECK(t.max_instructions <= kBudgetInstructions);
+#endif
+  return lwr::tt::finish("replay");
+}
+
+// A bundle of short sequences (budget hunt, random equivalence).
+int replayBundle(File f, const Args& a) {
+  const bool budget = a.words[0] == nullptr || std::strcmp(a.words[0], "budget") == 0;
+  if (!budget && std::strcmp(a.words[0], "equivalence") != 0) {
+    lwr::tt::print("usage: target_replay BUNDLE [budget | equivalence]\n");
+    closePack(f);
+    return 2;
+  }
+  std::uint32_t head[2] = {};  // version, pack count (the magic is read)
+  LWR_TT_CHECK(readAll(f, head, sizeof head) && head[0] == tgt::kBundleVersion);
+  Totals t;
+  std::uint32_t packs = 0;
+  for (; packs < head[1] && lwr::tt::failureCount() == 0; ++packs) {
+    if (!replayPack(f, t)) break;
+  }
+  closePack(f);
+  lwr::tt::metricUint("replay_packs", packs);
+  reportTotals(t);
+  LWR_TT_CHECK(packs == head[1] && packs > 0U);
+  LWR_TT_CHECK(t.max_rel <= kRelTolerance);
+  LWR_TT_CHECK(t.status_mismatch == 0U);
+  LWR_TT_CHECK(t.fault_mismatch == 0U);
+#if defined(LWR_REPLAY_EXPECT_BITWISE)
+  LWR_TT_CHECK(t.bitwise_equal == t.ticks);
+#endif
+#if defined(LWR_TARGET_CORTEX_M7)
+  reportInstructions(t);
+  if (budget) LWR_TT_CHECK(t.max_instructions <= kBudgetInstructions);
+#endif
+  return lwr::tt::finish("replay");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args a = readArgs(argc, argv);
+  if (a.path == nullptr || a.path[0] == '\0') {
+    lwr::tt::print("usage: target_replay PACK [MIN_BINDING_TICKS [stop]] | BUNDLE [budget]\n");
     return 2;
   }
   File f;
-  if (!openPack(path, f)) {
+  if (!openPack(a.path, f)) {
     lwr::tt::print("no replay pack at ");
-    lwr::tt::print(path);
+    lwr::tt::print(a.path);
     lwr::tt::print(" (run the host tests first): skipped\n");
     return kSkip;
   }
-  std::uint32_t head[4] = {};
-  LWR_TT_CHECK(readAll(f, head, sizeof head));
-  LWR_TT_CHECK(head[0] == tgt::kReplayMagic && head[1] == tgt::kReplayVersion);
-  const int n_config = static_cast<int>(head[2]);
-  const std::uint32_t ticks = head[3];
-  if (lwr::tt::failureCount() > 0 || n_config > tgt::kMaxConfigDoubles) {
+  std::uint32_t magic = 0;
+  if (!LWR_TT_CHECK(readAll(f, &magic, sizeof magic))) {
     closePack(f);
     return lwr::tt::finish("replay");
   }
-  LWR_TT_CHECK(readAll(f, g_config, sizeof(double) * static_cast<std::size_t>(n_config)));
-  tgt::ConfigReader reader{g_config, n_config};
-  tgt::visitConfig(reader, g_cfg, g_traj);
-  LWR_TT_CHECK(!reader.overrun && reader.n == n_config);  // same field list on both sides
-  LWR_TT_CHECK(lwr::ok(g_ctrl.configure(g_cfg, g_traj)));
-
-  double max_rel = 0.0;
-  std::uint32_t worst_tick = 0, status_mismatch = 0, fault_mismatch = 0, bitwise_equal = 0;
-  [[maybe_unused]] std::uint64_t max_instructions = 0;
-  [[maybe_unused]] int samples = 0;
-  [[maybe_unused]] int binding_samples = 0;
-  [[maybe_unused]] std::uint64_t max_binding_instructions = 0;
-  std::uint32_t binding_ticks = 0, applies_ticks = 0;
-  double min_d_m = 1e300;
-  std::uint32_t min_d_tick = 0;
-  tgt::ReplayTick tick;
-  for (std::uint32_t k = 0; k < ticks; ++k) {
-    if (!readAll(f, g_record, sizeof g_record)) {
-      LWR_TT_CHECK(false);
-      break;
-    }
-    tgt::decodeTick(g_record, tick);
-#if defined(LWR_TARGET_CORTEX_M7)
-    const std::uint64_t t0 = lwr::hal::cortex_m7::instructionsNow();
-    g_ctrl.step(tick.js, tick.ob, tick.now_s, g_cmd, g_report);
-    const std::uint64_t n = lwr::hal::cortex_m7::instructionsNow() - t0;
-    max_instructions = n > max_instructions ? n : max_instructions;
-    if (samples < kMaxSamples) g_samples[samples++] = static_cast<std::uint32_t>(n);
-    if (g_report.constraint_binding) {
-      max_binding_instructions = n > max_binding_instructions ? n : max_binding_instructions;
-      if (binding_samples < kMaxSamples) {
-        g_binding_samples[binding_samples++] = static_cast<std::uint32_t>(n);
-      }
-    }
-#else
-    g_ctrl.step(tick.js, tick.ob, tick.now_s, g_cmd, g_report);
-#endif
-    binding_ticks += g_report.constraint_binding ? 1U : 0U;
-    applies_ticks += g_report.constraint_applies ? 1U : 0U;
-    if (g_report.obstacle_known && g_report.d_m < min_d_m) {
-      min_d_m = g_report.d_m;
-      min_d_tick = k;
-    }
-    const double scale = std::max(1.0, tick.tau_Nm.cwiseAbs().maxCoeff());
-    const double rel = (g_cmd.tau_Nm - tick.tau_Nm).cwiseAbs().maxCoeff() / scale;
-    if (!(rel <= max_rel)) {  // NaN-safe: a NaN difference becomes the worst
-      max_rel = std::isnan(rel) ? 1e300 : rel;
-      worst_tick = k;
-    }
-    bitwise_equal += std::memcmp(g_cmd.tau_Nm.data(), tick.tau_Nm.data(), sizeof(double) * 7) == 0;
-    status_mismatch += g_cmd.status_word != tick.status_word ? 1U : 0U;
-    fault_mismatch += g_cmd.fault_flags != tick.fault_flags ? 1U : 0U;
-  }
+  if (magic == tgt::kBundleMagic) return replayBundle(f, a);
+  // A single pack: rewind so that replayPack reads its whole header.
   closePack(f);
-
-  lwr::tt::metricUint("replay_ticks", ticks);
-  lwr::tt::metric("replay_max_rel_torque_diff", max_rel);
-  lwr::tt::metricUint("replay_worst_tick", worst_tick);
-  lwr::tt::metricUint("replay_bitwise_equal_ticks", bitwise_equal);
-  lwr::tt::metricUint("replay_status_mismatches", status_mismatch);
-  lwr::tt::metricUint("replay_fault_mismatches", fault_mismatch);
-  lwr::tt::metricUint("replay_constraint_applies_ticks", applies_ticks);
-  lwr::tt::metricUint("replay_constraint_binding_ticks", binding_ticks);
-  lwr::tt::metric("replay_min_distance_m", min_d_m);
-  lwr::tt::metricUint("replay_min_distance_tick", min_d_tick);
-  LWR_TT_CHECK(binding_ticks >= static_cast<std::uint32_t>(min_binding));
-  if (require_stop) {  // scenario E: stops at d_safe, never inside it (beyond 2 mm)
-    LWR_TT_CHECK(min_d_m <= g_cfg.energy.d_safe_m + 0.005);
-    LWR_TT_CHECK(min_d_m >= g_cfg.energy.d_safe_m - 0.002);
-  }
-  LWR_TT_CHECK(ticks >= 2000U);  // >= 2 s of the scenario
-  LWR_TT_CHECK(max_rel <= kRelTolerance);
-  LWR_TT_CHECK(status_mismatch == 0U);
-  LWR_TT_CHECK(fault_mismatch == 0U);
-#if defined(LWR_REPLAY_EXPECT_BITWISE)
-  LWR_TT_CHECK(bitwise_equal == ticks);
-#endif
-#if defined(LWR_TARGET_CORTEX_M7)
-  std::sort(g_samples, g_samples + samples);
-  lwr::tt::metricUint("replay_step_instructions_max", max_instructions);
-  lwr::tt::metricUint("replay_step_instructions_median", g_samples[samples / 2]);
-  if (binding_samples > 0) {
-    std::sort(g_binding_samples, g_binding_samples + binding_samples);
-    lwr::tt::metricUint("replay_binding_step_instructions_max", max_binding_instructions);
-    lwr::tt::metricUint("replay_binding_step_instructions_median",
-                        g_binding_samples[binding_samples / 2]);
-  }
-  LWR_TT_CHECK(max_instructions <= kBudgetInstructions);
-#endif
-  return lwr::tt::finish("replay");
+  if (!LWR_TT_CHECK(openPack(a.path, f))) return lwr::tt::finish("replay");
+  return replayTrace(f, a);
 }

@@ -1,0 +1,493 @@
+// Worst-case hunt for the step budget (host program; docs/targets.md "Step budget").
+//
+// Generates short input sequences (1-5 ticks) that change the controller's state abruptly:
+// joint states that jump to postures near or past the position limits (within
+// q_tolerance_rad) at up to full speed, obstacles of every shape at every distance and
+// direction, dropped, stale (latent stamps) or frozen from an earlier tick, non-finite
+// inputs, all three energy variants, payload estimator, obstacle filter and retreat on or
+// off, a warm start left by a different tick. Each sequence is scored on the host by the
+// solver effort of its most expensive tick (StepReport and the solver's Solution: active-
+// set steps of the tracking and retreat QPs, cone rounds weighted by their rebuild cost).
+// Search: random candidates, then mutations of the worst found; seeded, deterministic,
+// bounded in count. Writes
+//   OUT/hunt.bundle    the worst KEEP sequences (replayed on the M7 against the budget)
+//   OUT/random.bundle  random sequences of at least RANDOM_TICKS ticks (equivalence)
+// as replay bundles (replay_format.hpp) with the host's outputs of every tick.
+//
+//   budget_search OUT_DIR [--candidates N] [--keep N] [--seed S] [--random-ticks N]
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "controller_setup.hpp"
+#include "replay_format.hpp"
+#include "target_fixtures.hpp"
+
+namespace {
+
+using lwr::Vec3;
+using lwr::Vec7;
+namespace control = lwr::control;
+namespace hal = lwr::hal;
+namespace tgt = lwr::targets;
+
+constexpr int kMaxTicks = 5;
+constexpr double kDt = 1e-3;
+// A cone round rebuilds the Hessian, refactorises and rebuilds the working set: about
+// five active-set steps' worth of work on the M7 (~12 900 instructions a round).
+constexpr int kConeRoundWeight = 5;
+
+// The configuration knobs a sequence runs under.
+struct Knobs {
+  int variant = 1;  // EnergyVariant 1..3
+  bool scenario_E = false;
+  bool payload_estimator = false;
+  bool obstacle_filter = false;
+  bool retreat = true;
+  bool time_scaling = false;
+};
+
+struct Candidate {
+  Knobs knobs;
+  int n_ticks = 1;
+  double now_s[kMaxTicks] = {};
+  hal::JointStateMsg js[kMaxTicks];
+  hal::ObstacleMsg ob[kMaxTicks];
+};
+
+struct TickOutput {
+  Vec7<double> tau_Nm = Vec7<double>::Zero();
+  std::uint32_t status_word = 0;
+  std::uint32_t fault_flags = 0;
+  int effort = 0;
+};
+
+struct Scored {
+  Candidate c;
+  int score = 0;
+  int worst_tick = 0;
+  int iterations = 0;
+  int cone_rounds = 0;
+};
+
+control::Controller g_ctrl;
+tgt::ModelPlant g_plant;
+const control::JointLimitParams g_limits = control::defaultJointLimits();
+
+control::ControllerConfig makeConfig(const Knobs& k) {
+  control::ControllerConfig cfg;
+  cfg.energy = tgt::scenarioEnergy(k.scenario_E ? 'E' : 'C');
+  cfg.energy.variant = static_cast<control::EnergyVariant>(k.variant);
+  cfg.retreat_when_infeasible = k.retreat;
+  if (k.payload_estimator) {
+    cfg.payload_max_kg = 2.0;
+    cfg.payload_estimator.enabled = true;
+    cfg.payload_estimator.com_m = Vec3<double>(0.0, 0.0, 0.05);
+  }
+  if (k.obstacle_filter) {
+    cfg.obstacle_position_sigma_m = 0.005;
+    cfg.obstacle_velocity_sigma_m_s = 0.05;
+    cfg.obstacle_filter_time_constant_s = 0.02;
+  }
+  cfg.time_scaling.enabled = k.time_scaling;
+  return cfg;
+}
+
+control::TrajectoryParams makeTrajectory() {
+  g_plant.q = tgt::homePosture();
+  return tgt::rectangleCycle(g_plant.eePose());
+}
+
+Vec3<double> eePosition(const Vec7<double>& q) {
+  g_plant.q = q;
+  return g_plant.eePose().p;
+}
+
+Vec3<double> randomDirection(tgt::Rng& rng) {
+  for (int i = 0; i < 16; ++i) {
+    const Vec3<double> d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    if (d.norm() > 0.1 && d.norm() <= 1.0) return d.normalized();
+  }
+  return Vec3<double>::UnitX();
+}
+
+// A posture with some joints near or past (inside q_tolerance_rad) a limit.
+Vec7<double> nearLimitPosture(tgt::Rng& rng, double near_fraction) {
+  Vec7<double> q = tgt::randomPosture(rng, 0.9);
+  for (int i = 0; i < lwr::kDof; ++i) {
+    if (rng.uniform(0, 1) >= near_fraction) continue;
+    const double inside = rng.uniform(-0.049, 0.06);  // < 0: past the limit
+    q(i) =
+        rng.uniform(0, 1) < 0.5 ? g_limits.q_max_rad(i) - inside : g_limits.q_min_rad(i) + inside;
+  }
+  return q;
+}
+
+// Speeds up to full (sometimes a little beyond, still plausible), mostly towards the limit
+// the joint is nearest.
+Vec7<double> fastVelocity(tgt::Rng& rng, const Vec7<double>& q) {
+  const double top = rng.uniform(0, 1) < 0.2 ? 1.3 : 1.0;
+  Vec7<double> qd;
+  for (int i = 0; i < lwr::kDof; ++i) {
+    const double v = g_limits.qd_max_rad_s(i) * rng.uniform(0.0, top);
+    const double mid = 0.5 * (g_limits.q_max_rad(i) + g_limits.q_min_rad(i));
+    const double towards = q(i) > mid ? 1.0 : -1.0;
+    qd(i) = (rng.uniform(0, 1) < 0.8 ? towards : -towards) * v;
+  }
+  return qd;
+}
+
+hal::JointStateMsg randomJointState(tgt::Rng& rng, double now_s, const hal::JointStateMsg* prev) {
+  hal::JointStateMsg js;
+  const double kind = rng.uniform(0, 1);
+  if (prev != nullptr && kind < 0.25) {  // continuous motion from the previous tick
+    js = *prev;
+    js.q_rad += kDt * js.qd_rad_s;
+    for (int i = 0; i < lwr::kDof; ++i) js.qd_rad_s(i) += rng.uniform(-0.05, 0.05);
+  } else if (kind < 0.4) {
+    js.q_rad = tgt::randomPosture(rng, 0.95);
+    js.qd_rad_s = tgt::randomVelocity(rng, rng.uniform(0, 1));
+  } else {  // a jump to a posture near the limits at speed
+    js.q_rad = nearLimitPosture(rng, rng.uniform(0.2, 1.0));
+    js.qd_rad_s = fastVelocity(rng, js.q_rad);
+  }
+  js.valid = rng.uniform(0, 1) > 0.05;
+  js.stamp_s = rng.uniform(0, 1) < 0.1 ? now_s - rng.uniform(0.0, 0.015) : now_s;
+  const double bad = rng.uniform(0, 1);
+  if (bad < 0.01) js.qd_rad_s(static_cast<int>(rng.next() % 7U)) = std::nan("");
+  if (bad > 0.99) js.q_rad(static_cast<int>(rng.next() % 7U)) = HUGE_VAL;
+  return js;
+}
+
+hal::ObstacleMsg randomObstacle(tgt::Rng& rng, double now_s, const Vec3<double>& ee,
+                                const hal::ObstacleMsg* prev) {
+  if (prev != nullptr && rng.uniform(0, 1) < 0.25) {  // the same (stale) message again
+    hal::ObstacleMsg ob = *prev;
+    ob.valid = rng.uniform(0, 1) < 0.5 ? false : ob.valid;
+    return ob;
+  }
+  hal::ObstacleMsg ob;
+  const double shape = rng.uniform(0, 1);
+  ob.shape = shape < 0.6   ? hal::ObstacleShape::kSphere
+             : shape < 0.8 ? hal::ObstacleShape::kBox
+                           : hal::ObstacleShape::kCapsule;
+  ob.radius_m = rng.uniform(0.02, 0.3);
+  ob.half_extents_m =
+      Vec3<double>(rng.uniform(0.02, 0.3), rng.uniform(0.02, 0.3), rng.uniform(0.02, 0.3));
+  ob.position_m = ee + rng.uniform(-0.05, 1.9) * randomDirection(rng);
+  ob.segment_end_m = ob.position_m + rng.uniform(0.0, 0.5) * randomDirection(rng);
+  ob.has_velocity = rng.uniform(0, 1) < 0.7;
+  ob.velocity_m_s = rng.uniform(0.0, 2.0) * randomDirection(rng);
+  ob.valid = rng.uniform(0, 1) > 0.2;
+  ob.stamp_s = rng.uniform(0, 1) < 0.3 ? now_s - rng.uniform(0.0, 0.15) : now_s;
+  const double bad = rng.uniform(0, 1);
+  if (bad < 0.01) ob.position_m.x() = std::nan("");
+  if (bad > 0.99) ob.velocity_m_s.y() = 50.0;  // implausible speed
+  return ob;
+}
+
+Knobs randomKnobs(tgt::Rng& rng) {
+  Knobs k;
+  k.variant = 1 + static_cast<int>(rng.next() % 3U);
+  k.scenario_E = rng.uniform(0, 1) < 0.4;
+  k.payload_estimator = rng.uniform(0, 1) < 0.5;
+  k.obstacle_filter = rng.uniform(0, 1) < 0.4;
+  k.retreat = rng.uniform(0, 1) < 0.7;
+  k.time_scaling = rng.uniform(0, 1) < 0.3;
+  return k;
+}
+
+// Tick k of a candidate, regenerated (times of later ticks keep their offsets).
+void regenerateTick(tgt::Rng& rng, Candidate& c, int k) {
+  const hal::JointStateMsg* pjs = k > 0 ? &c.js[k - 1] : nullptr;
+  const hal::ObstacleMsg* pob = k > 0 ? &c.ob[k - 1] : nullptr;
+  c.js[k] = randomJointState(rng, c.now_s[k], pjs);
+  const Vec3<double> ee =
+      c.js[k].q_rad.allFinite() ? eePosition(c.js[k].q_rad) : Vec3<double>(0.5, 0, 0.5);
+  c.ob[k] = randomObstacle(rng, c.now_s[k], ee, pob);
+}
+
+Candidate randomCandidate(tgt::Rng& rng) {
+  Candidate c;
+  c.knobs = randomKnobs(rng);
+  c.n_ticks = 1 + static_cast<int>(rng.next() % static_cast<std::uint64_t>(kMaxTicks));
+  double t = 0.0;
+  for (int k = 0; k < c.n_ticks; ++k) {
+    c.now_s[k] = t;
+    regenerateTick(rng, c, k);
+    t += rng.uniform(0, 1) < 0.85 ? kDt : rng.uniform(kDt, 0.02);
+  }
+  return c;
+}
+
+// One to three small or large changes of a candidate.
+Candidate mutate(tgt::Rng& rng, const Candidate& parent) {
+  Candidate c = parent;
+  const int changes = 1 + static_cast<int>(rng.next() % 3U);
+  for (int m = 0; m < changes; ++m) {
+    const int k = static_cast<int>(rng.next() % static_cast<std::uint64_t>(c.n_ticks));
+    const int j = static_cast<int>(rng.next() % 7U);
+    switch (rng.next() % 10U) {
+      case 0:
+        c.js[k].q_rad(j) += rng.uniform(-0.03, 0.03);
+        break;
+      case 1:
+        c.js[k].qd_rad_s(j) += rng.uniform(-0.2, 0.2) * g_limits.qd_max_rad_s(j);
+        break;
+      case 2:
+        c.ob[k].position_m += rng.uniform(0.0, 0.08) * randomDirection(rng);
+        break;
+      case 3:
+        c.ob[k].velocity_m_s += rng.uniform(0.0, 0.5) * randomDirection(rng);
+        break;
+      case 4:
+        c.ob[k].valid = !c.ob[k].valid;
+        break;
+      case 5:
+        c.ob[k].stamp_s = c.now_s[k] - rng.uniform(0.0, 0.15);
+        break;
+      case 6: {  // a different configuration knob
+        Knobs r = randomKnobs(rng);
+        const std::uint64_t which = rng.next() % 5U;
+        if (which == 0) c.knobs.variant = r.variant;
+        if (which == 1) c.knobs.payload_estimator = !c.knobs.payload_estimator;
+        if (which == 2) c.knobs.obstacle_filter = !c.knobs.obstacle_filter;
+        if (which == 3) c.knobs.retreat = !c.knobs.retreat;
+        if (which == 4) c.knobs.scenario_E = !c.knobs.scenario_E;
+        break;
+      }
+      case 7:
+        regenerateTick(rng, c, k);
+        break;
+      case 8:  // one tick more (a new one at the end) or one less (the first dropped)
+        if (c.n_ticks < kMaxTicks && rng.uniform(0, 1) < 0.5) {
+          c.now_s[c.n_ticks] = c.now_s[c.n_ticks - 1] + kDt;
+          ++c.n_ticks;
+          regenerateTick(rng, c, c.n_ticks - 1);
+        } else if (c.n_ticks > 1) {
+          for (int i = 1; i < c.n_ticks; ++i) {
+            c.now_s[i - 1] = c.now_s[i];
+            c.js[i - 1] = c.js[i];
+            c.ob[i - 1] = c.ob[i];
+          }
+          --c.n_ticks;
+        }
+        break;
+      default:  // the tick nearer or farther in time (latency of both messages)
+        c.js[k].stamp_s = c.now_s[k] - rng.uniform(0.0, 0.01);
+        break;
+    }
+  }
+  return c;
+}
+
+// Runs a candidate on a freshly configured controller; out (optional) gets every tick.
+Scored run(const Candidate& c, const control::TrajectoryParams& traj, TickOutput* out) {
+  Scored s;
+  s.c = c;
+  if (!lwr::ok(g_ctrl.configure(makeConfig(c.knobs), traj))) {
+    std::fprintf(stderr, "budget_search: configuration rejected\n");
+    std::exit(1);
+  }
+  hal::TorqueCommandMsg cmd;
+  control::StepReport report;
+  for (int k = 0; k < c.n_ticks; ++k) {
+    g_ctrl.step(c.js[k], c.ob[k], c.now_s[k], cmd, report);
+    const int rounds = report.qp_solved ? g_ctrl.lastSolution().outer_iterations : 0;
+    const int iterations = (report.qp_solved ? report.iterations : 0) + report.retreat_iterations;
+    const int effort = iterations + kConeRoundWeight * rounds;
+    if (effort > s.score) {
+      s.score = effort;
+      s.worst_tick = k;
+      s.iterations = iterations;
+      s.cone_rounds = rounds;
+    }
+    if (out != nullptr) out[k] = TickOutput{cmd.tau_Nm, cmd.status_word, cmd.fault_flags, effort};
+  }
+  return s;
+}
+
+bool sameTick(const Candidate& a, const Candidate& b, int k) {
+  return a.now_s[k] == b.now_s[k] && a.js[k].stamp_s == b.js[k].stamp_s &&
+         a.js[k].valid == b.js[k].valid && a.js[k].q_rad == b.js[k].q_rad &&
+         a.js[k].qd_rad_s == b.js[k].qd_rad_s && a.ob[k].stamp_s == b.ob[k].stamp_s &&
+         a.ob[k].valid == b.ob[k].valid && a.ob[k].position_m == b.ob[k].position_m &&
+         a.ob[k].velocity_m_s == b.ob[k].velocity_m_s;
+}
+
+// Same knobs and inputs (a mutation that changed nothing, or only an unused field).
+bool sameCandidate(const Candidate& a, const Candidate& b) {
+  const Knobs& x = a.knobs;
+  const Knobs& y = b.knobs;
+  if (a.n_ticks != b.n_ticks || x.variant != y.variant || x.scenario_E != y.scenario_E ||
+      x.payload_estimator != y.payload_estimator || x.obstacle_filter != y.obstacle_filter ||
+      x.retreat != y.retreat || x.time_scaling != y.time_scaling)
+    return false;
+  for (int k = 0; k < a.n_ticks; ++k) {
+    if (!sameTick(a, b, k)) return false;
+  }
+  return true;
+}
+
+// The worst `keep` distinct candidates found, best (worst score) first.
+class Pool {
+ public:
+  explicit Pool(std::size_t keep) : keep_(keep) {}
+  void offer(const Scored& s) {
+    if (pool_.size() == keep_ && s.score <= pool_.back().score) return;
+    for (const Scored& p : pool_) {
+      if (p.score == s.score && sameCandidate(p.c, s.c)) return;
+    }
+    auto at = std::upper_bound(pool_.begin(), pool_.end(), s,
+                               [](const Scored& a, const Scored& b) { return a.score > b.score; });
+    pool_.insert(at, s);
+    if (pool_.size() > keep_) pool_.pop_back();
+  }
+  const std::vector<Scored>& items() const { return pool_; }
+  // A parent for mutation, biased towards the worst.
+  const Candidate& pick(tgt::Rng& rng) const {
+    const double u = rng.uniform(0, 1);
+    const auto i = static_cast<std::size_t>(u * u * static_cast<double>(pool_.size()));
+    return pool_[std::min(i, pool_.size() - 1)].c;
+  }
+
+ private:
+  std::size_t keep_;
+  std::vector<Scored> pool_;
+};
+
+// Appends one pack (replay_format.hpp) of candidate c with the host's outputs.
+void writePack(std::FILE* f, const Candidate& c, const control::TrajectoryParams& traj) {
+  TickOutput out[kMaxTicks];
+  (void)run(c, traj, out);
+  control::ControllerConfig cfg = makeConfig(c.knobs);
+  control::TrajectoryParams t = traj;
+  double config[tgt::kMaxConfigDoubles];
+  tgt::ConfigWriter w{config};
+  tgt::visitConfig(w, cfg, t);
+  const std::uint32_t head[4] = {tgt::kReplayMagic, tgt::kReplayVersion,
+                                 static_cast<std::uint32_t>(w.n),
+                                 static_cast<std::uint32_t>(c.n_ticks)};
+  std::fwrite(head, sizeof head, 1, f);  // x86-64 and both Arm targets are little-endian
+  std::fwrite(config, sizeof(double), static_cast<std::size_t>(w.n), f);
+  for (int k = 0; k < c.n_ticks; ++k) {
+    tgt::ReplayTick tick;
+    tick.now_s = c.now_s[k];
+    tick.js = c.js[k];
+    tick.ob = c.ob[k];
+    tick.tau_Nm = out[k].tau_Nm;
+    tick.status_word = out[k].status_word;
+    tick.fault_flags = out[k].fault_flags;
+    double record[tgt::kReplayFields];
+    tgt::encodeTick(k, tick, record);
+    std::fwrite(record, sizeof record, 1, f);
+  }
+}
+
+bool writeBundle(const std::string& path, const std::vector<Candidate>& cs,
+                 const control::TrajectoryParams& traj) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) {
+    std::fprintf(stderr, "budget_search: cannot write %s\n", path.c_str());
+    return false;
+  }
+  const std::uint32_t head[3] = {tgt::kBundleMagic, tgt::kBundleVersion,
+                                 static_cast<std::uint32_t>(cs.size())};
+  std::fwrite(head, sizeof head, 1, f);
+  for (const Candidate& c : cs) writePack(f, c, traj);
+  return std::fclose(f) == 0;
+}
+
+const char* variantName(int v) { return control::toString(static_cast<control::EnergyVariant>(v)); }
+
+void describe(const Scored& s) {
+  const Knobs& k = s.c.knobs;
+  std::printf(
+      "  score %d (tick %d of %d: %d active-set steps, %d cone rounds) %s %s payload=%d "
+      "filter=%d retreat=%d time_scaling=%d\n",
+      s.score, s.worst_tick, s.c.n_ticks, s.iterations, s.cone_rounds, variantName(k.variant),
+      k.scenario_E ? "E" : "C", k.payload_estimator, k.obstacle_filter, k.retreat, k.time_scaling);
+}
+
+struct Options {
+  std::string out_dir;
+  long candidates = 4000;
+  long keep = 200;
+  long random_ticks = 10000;
+  std::uint64_t seed = 17;
+};
+
+bool parse(int argc, char** argv, Options& o) {
+  if (argc < 2) return false;
+  o.out_dir = argv[1];
+  for (int i = 2; i + 1 < argc; i += 2) {
+    const long v = std::strtol(argv[i + 1], nullptr, 10);
+    if (v <= 0) return false;
+    if (std::strcmp(argv[i], "--candidates") == 0) {
+      o.candidates = v;
+    } else if (std::strcmp(argv[i], "--keep") == 0) {
+      o.keep = v;
+    } else if (std::strcmp(argv[i], "--seed") == 0) {
+      o.seed = static_cast<std::uint64_t>(v);
+    } else if (std::strcmp(argv[i], "--random-ticks") == 0) {
+      o.random_ticks = v;
+    } else {
+      return false;
+    }
+  }
+  return (argc % 2) == 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (!parse(argc, argv, o)) {
+    std::fprintf(stderr,
+                 "usage: %s OUT_DIR [--candidates N] [--keep N] [--seed S] [--random-ticks N]\n",
+                 argv[0]);
+    return 2;
+  }
+  const control::TrajectoryParams traj = makeTrajectory();
+  tgt::Rng rng(o.seed);
+  Pool pool(static_cast<std::size_t>(o.keep));
+  const long random_phase = o.candidates / 2;  // then mutations of the worst found
+  std::vector<long> histogram(8, 0);
+  for (long n = 0; n < o.candidates; ++n) {
+    const Candidate c = n < random_phase ? randomCandidate(rng) : mutate(rng, pool.pick(rng));
+    const Scored s = run(c, traj, nullptr);
+    histogram[static_cast<std::size_t>(std::min(7, s.score / 25))]++;
+    pool.offer(s);
+  }
+  std::printf("budget_search: %ld candidates (seed %llu), worst %zu kept\n", o.candidates,
+              static_cast<unsigned long long>(o.seed), pool.items().size());
+  for (std::size_t b = 0; b < histogram.size(); ++b) {
+    std::printf("  score %3zu-%3zu: %ld\n", 25 * b, 25 * b + 24, histogram[b]);
+  }
+  for (std::size_t i = 0; i < std::min<std::size_t>(5, pool.items().size()); ++i) {
+    describe(pool.items()[i]);
+  }
+  std::printf("METRIC budget_search_candidates %ld\n", o.candidates);
+  std::printf("METRIC budget_search_worst_score %d\n",
+              pool.items().empty() ? 0 : pool.items().front().score);
+  std::vector<Candidate> worst;
+  for (const Scored& s : pool.items()) worst.push_back(s.c);
+  // Random equivalence sequences: a separate stream, so that the pack does not depend on
+  // the search's count.
+  tgt::Rng random_rng(o.seed ^ 0x5EEDULL);
+  std::vector<Candidate> random;
+  long random_ticks = 0;
+  while (random_ticks < o.random_ticks) {
+    random.push_back(randomCandidate(random_rng));
+    random_ticks += random.back().n_ticks;
+  }
+  std::printf("METRIC budget_search_random_ticks %ld\n", random_ticks);
+  const bool ok = writeBundle(o.out_dir + "/hunt.bundle", worst, traj) &&
+                  writeBundle(o.out_dir + "/random.bundle", random, traj);
+  return ok && !worst.empty() ? 0 : 1;
+}
