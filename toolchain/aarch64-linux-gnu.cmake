@@ -6,6 +6,12 @@ set(CMAKE_SYSTEM_PROCESSOR aarch64)
 
 set(CMAKE_C_COMPILER aarch64-linux-gnu-gcc)
 set(CMAKE_CXX_COMPILER aarch64-linux-gnu-g++)
+# -ffp-contract=off: GCC contracts a*b+c into one fused multiply-add (FMADD, rounded once)
+# by default, also in ISO C++ mode; the x86-64 host has no FMA in its baseline ISA and
+# rounds twice. The board must round like the host (replay equivalence,
+# tests/targets/replay_on_target.cpp).
+set(CMAKE_C_FLAGS_INIT "-ffp-contract=off")
+set(CMAKE_CXX_FLAGS_INIT "-ffp-contract=off")
 
 set(LWR_AARCH64_SYSROOT /usr/aarch64-linux-gnu CACHE PATH "aarch64 Linux sysroot (libc, libstdc++)")
 set(CMAKE_FIND_ROOT_PATH ${LWR_AARCH64_SYSROOT})

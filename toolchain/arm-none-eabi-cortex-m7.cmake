@@ -17,11 +17,17 @@ set(CMAKE_NM arm-none-eabi-nm CACHE FILEPATH "")
 # Core and FPU (fpv5-d16: the M7's double-precision FPU), hard-float ABI, Thumb-2.
 # Sections per function/object so --gc-sections keeps only what the step reaches.
 set(_lwr_m7_arch "-mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb")
-set(CMAKE_C_FLAGS_INIT "${_lwr_m7_arch} -ffunction-sections -fdata-sections")
+# -ffp-contract=off: GCC contracts a*b+c into one fused multiply-add (VFMA.F64, rounded
+# once) by default, also in ISO C++ mode; the x86-64 host has no FMA in its baseline ISA
+# and rounds twice. The contraction changed torques by up to 1.4e-6 relative and flipped
+# status words / fault flags on random inputs, so the board must round like the host
+# (replay equivalence, tests/targets/replay_on_target.cpp).
+set(_lwr_fp "-ffp-contract=off")
+set(CMAKE_C_FLAGS_INIT "${_lwr_m7_arch} ${_lwr_fp} -ffunction-sections -fdata-sections")
 # -fstack-usage / -fcallgraph-info=su: per-function frames and call edges for the static
 # worst-case stack analysis of toolchain/memory_report.py (.su/.ci files beside the objects).
 set(CMAKE_CXX_FLAGS_INIT
-    "${_lwr_m7_arch} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit -fstack-usage -fcallgraph-info=su")
+    "${_lwr_m7_arch} ${_lwr_fp} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit -fstack-usage -fcallgraph-info=su")
 set(CMAKE_ASM_FLAGS_INIT "${_lwr_m7_arch}")
 # newlib-nano, no start files (hal/cortex_m7 provides the reset handler and vector table),
 # and deliberately NO nosys.specs and no _sbrk: anything that needs the heap fails to link.

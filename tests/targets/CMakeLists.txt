@@ -152,7 +152,7 @@ endforeach()
 # image fails when a hunted step exceeds 320 000 instructions. CI searches
 # LWR_BUDGET_SEARCH_CANDIDATES candidates; a deep manual run:
 #   budget_search DIR --candidates 200000
-set(LWR_BUDGET_SEARCH_CANDIDATES 4000 CACHE STRING "Candidates of the budget hunt in CTest")
+set(LWR_BUDGET_SEARCH_CANDIDATES 20000 CACHE STRING "Candidates of the budget hunt in CTest")
 if(LWR_PLATFORM STREQUAL "host")
   add_executable(budget_search budget_search.cpp)
   target_link_libraries(budget_search PRIVATE lwr_firmware lwr_firmware_flags)

@@ -1,4 +1,4 @@
-// Worst-case hunt for the step budget (host program; docs/targets.md "Step budget").
+// Worst-case hunt for the step budget (host program; docs/targets.md "On-target tests").
 //
 // Generates short input sequences (1-5 ticks) that change the controller's state abruptly:
 // joint states that jump to postures near or past the position limits (within
@@ -320,14 +320,15 @@ bool sameTick(const Candidate& a, const Candidate& b, int k) {
          a.ob[k].velocity_m_s == b.ob[k].velocity_m_s;
 }
 
+bool sameKnobs(const Knobs& x, const Knobs& y) {
+  return x.variant == y.variant && x.scenario_E == y.scenario_E &&
+         x.payload_estimator == y.payload_estimator && x.obstacle_filter == y.obstacle_filter &&
+         x.retreat == y.retreat && x.time_scaling == y.time_scaling;
+}
+
 // Same knobs and inputs (a mutation that changed nothing, or only an unused field).
 bool sameCandidate(const Candidate& a, const Candidate& b) {
-  const Knobs& x = a.knobs;
-  const Knobs& y = b.knobs;
-  if (a.n_ticks != b.n_ticks || x.variant != y.variant || x.scenario_E != y.scenario_E ||
-      x.payload_estimator != y.payload_estimator || x.obstacle_filter != y.obstacle_filter ||
-      x.retreat != y.retreat || x.time_scaling != y.time_scaling)
-    return false;
+  if (a.n_ticks != b.n_ticks || !sameKnobs(a.knobs, b.knobs)) return false;
   for (int k = 0; k < a.n_ticks; ++k) {
     if (!sameTick(a, b, k)) return false;
   }
@@ -337,11 +338,22 @@ bool sameCandidate(const Candidate& a, const Candidate& b) {
 // The worst `keep` distinct candidates found, best (worst score) first.
 class Pool {
  public:
-  explicit Pool(std::size_t keep) : keep_(keep) {}
+  explicit Pool(std::size_t keep) : keep_(keep), family_cap_(std::max<std::size_t>(1, keep / 8)) {}
   void offer(const Scored& s) {
     if (pool_.size() == keep_ && s.score <= pool_.back().score) return;
-    for (const Scored& p : pool_) {
-      if (p.score == s.score && sameCandidate(p.c, s.c)) return;
+    // At most family_cap_ entries per configuration, so that the kept set spans several
+    // shapes (variants, estimator, filter, retreat) instead of 200 copies of one.
+    std::size_t family = 0, weakest = 0;
+    for (std::size_t i = 0; i < pool_.size(); ++i) {
+      if (pool_[i].score == s.score && sameCandidate(pool_[i].c, s.c)) return;
+      if (sameKnobs(pool_[i].c.knobs, s.c.knobs)) {
+        ++family;
+        weakest = i;
+      }
+    }
+    if (family >= family_cap_) {
+      if (s.score <= pool_[weakest].score) return;
+      pool_.erase(pool_.begin() + static_cast<std::ptrdiff_t>(weakest));
     }
     auto at = std::upper_bound(pool_.begin(), pool_.end(), s,
                                [](const Scored& a, const Scored& b) { return a.score > b.score; });
@@ -358,6 +370,7 @@ class Pool {
 
  private:
   std::size_t keep_;
+  std::size_t family_cap_;
   std::vector<Scored> pool_;
 };
 
@@ -416,7 +429,7 @@ void describe(const Scored& s) {
 
 struct Options {
   std::string out_dir;
-  long candidates = 4000;
+  long candidates = 20000;
   long keep = 200;
   long random_ticks = 10000;
   std::uint64_t seed = 17;

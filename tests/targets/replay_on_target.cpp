@@ -39,6 +39,7 @@ constexpr int kSkip = 77;
 constexpr double kRelTolerance = 1e-9;
 constexpr std::uint64_t kBudgetInstructions = 320'000;
 constexpr int kMaxSamples = 20000;
+constexpr int kMaxPacks = 8192;
 
 lwr::control::Controller g_ctrl;
 lwr::control::ControllerConfig g_cfg;
@@ -49,6 +50,7 @@ double g_config[tgt::kMaxConfigDoubles];
 double g_record[tgt::kReplayFields];
 [[maybe_unused]] std::uint32_t g_samples[kMaxSamples];
 [[maybe_unused]] std::uint32_t g_binding_samples[kMaxSamples];
+[[maybe_unused]] std::uint32_t g_pack_max[kMaxPacks];  // worst step of each pack of a bundle
 
 // Decimal integer without strtol (newlib's needs reentrancy state); -1 if not a number.
 int parseCount(const char* s) {
@@ -86,6 +88,7 @@ struct Totals {
   std::uint32_t ticks = 0;
   double max_rel = 0.0;
   std::uint32_t worst_tick = 0, status_mismatch = 0, fault_mismatch = 0, bitwise_equal = 0;
+  std::uint32_t torque_mismatch = 0;  // ticks beyond kRelTolerance
   std::uint32_t binding_ticks = 0, applies_ticks = 0;
   double min_d_m = 1e300;
   std::uint32_t min_d_tick = 0;
@@ -94,6 +97,8 @@ struct Totals {
   std::uint32_t max_instructions_tick = 0;
   std::uint32_t over_budget_ticks = 0;
   int samples = 0, binding_samples = 0;
+  int packs = 0;
+  std::uint32_t worst_pack = 0;
 };
 
 // One controller step, counted on the M7 (0 elsewhere).
@@ -108,7 +113,7 @@ std::uint64_t countedStep(const tgt::ReplayTick& tick) {
 #endif
 }
 
-void recordInstructions(std::uint64_t n, Totals& t) {
+[[maybe_unused]] void recordInstructions(std::uint64_t n, Totals& t) {
   if (n > t.max_instructions) {
     t.max_instructions = n;
     t.max_instructions_tick = t.ticks;
@@ -139,6 +144,7 @@ void compareTick(const tgt::ReplayTick& tick, Totals& t) {
   t.bitwise_equal += std::memcmp(g_cmd.tau_Nm.data(), tick.tau_Nm.data(), sizeof(double) * 7) == 0;
   const bool status_differs = g_cmd.status_word != tick.status_word;
   const bool faults_differ = g_cmd.fault_flags != tick.fault_flags;
+  t.torque_mismatch += rel <= kRelTolerance ? 0U : 1U;
   t.status_mismatch += status_differs ? 1U : 0U;
   t.fault_mismatch += faults_differ ? 1U : 0U;
   if ((status_differs || faults_differ || rel > kRelTolerance) &&
@@ -163,18 +169,22 @@ bool replayPack(File f, Totals& t) {
   LWR_TT_CHECK(!reader.overrun && reader.n == n_config);  // same field list on both sides
   LWR_TT_CHECK(lwr::ok(g_ctrl.configure(g_cfg, g_traj)));
   tgt::ReplayTick tick;
+  std::uint64_t pack_max = 0;
+  const std::uint64_t max_before = t.max_instructions;
   for (std::uint32_t k = 0; k < head[3]; ++k) {
     if (!LWR_TT_CHECK(readAll(f, g_record, sizeof g_record))) return false;
     tgt::decodeTick(g_record, tick);
     const std::uint64_t n = countedStep(tick);
 #if defined(LWR_TARGET_CORTEX_M7)
     recordInstructions(n, t);
-#else
-    (void)n;
 #endif
+    pack_max = std::max(pack_max, n);
     compareTick(tick, t);
     ++t.ticks;
   }
+  if (pack_max > max_before) t.worst_pack = static_cast<std::uint32_t>(t.packs);
+  if (t.packs < kMaxPacks) g_pack_max[t.packs] = static_cast<std::uint32_t>(pack_max);
+  ++t.packs;
   return true;
 }
 
@@ -183,6 +193,7 @@ void reportTotals(const Totals& t) {
   lwr::tt::metric("replay_max_rel_torque_diff", t.max_rel);
   lwr::tt::metricUint("replay_worst_tick", t.worst_tick);
   lwr::tt::metricUint("replay_bitwise_equal_ticks", t.bitwise_equal);
+  lwr::tt::metricUint("replay_torque_mismatches", t.torque_mismatch);
   lwr::tt::metricUint("replay_status_mismatches", t.status_mismatch);
   lwr::tt::metricUint("replay_fault_mismatches", t.fault_mismatch);
   if (t.first_mismatch_tick != 0xFFFFFFFFU) {
@@ -203,6 +214,14 @@ void reportTotals(const Totals& t) {
   lwr::tt::metricUint("replay_step_instructions_median", g_samples[t.samples / 2]);
   lwr::tt::metricUint("replay_step_instructions_p99", g_samples[(t.samples * 99) / 100]);
   lwr::tt::metricUint("replay_steps_over_budget", t.over_budget_ticks);
+  if (t.packs > 1) {  // a bundle: the worst step of each pack
+    const int n = std::min(t.packs, kMaxPacks);
+    std::sort(g_pack_max, g_pack_max + n);
+    lwr::tt::metricUint("replay_worst_pack", t.worst_pack);
+    lwr::tt::metricUint("replay_pack_worst_step_median", g_pack_max[n / 2]);
+    lwr::tt::metricUint("replay_pack_worst_step_p99", g_pack_max[(n * 99) / 100]);
+    lwr::tt::metricUint("replay_pack_worst_step_min", g_pack_max[0]);
+  }
   if (t.binding_samples > 0) {
     std::sort(g_binding_samples, g_binding_samples + t.binding_samples);
     lwr::tt::metricUint("replay_binding_step_instructions_max", t.max_binding_instructions);
