@@ -99,7 +99,36 @@ struct Totals {
   int samples = 0, binding_samples = 0;
   int packs = 0;
   std::uint32_t worst_pack = 0;
+  int printed_mismatches = 0;
 };
+
+constexpr int kMaxPrintedMismatches = 12;
+
+// Where host and target part: tick, pack, expected and got (status word = mode, solver
+// status, iterations: fault_flags.hpp packStatusWord).
+void printMismatch(const tgt::ReplayTick& tick, double rel, const Totals& t) {
+  lwr::tt::print("mismatch at tick ");
+  lwr::tt::printUint(t.ticks);
+  lwr::tt::print(" (pack ");
+  lwr::tt::printInt(t.packs);
+  lwr::tt::print("): status host ");
+  lwr::tt::printUint(tick.status_word);
+  lwr::tt::print(" here ");
+  lwr::tt::printUint(g_cmd.status_word);
+  lwr::tt::print(", faults host ");
+  lwr::tt::printUint(tick.fault_flags);
+  lwr::tt::print(" here ");
+  lwr::tt::printUint(g_cmd.fault_flags);
+  lwr::tt::print(", rel torque diff ");
+  lwr::tt::printDouble(rel, 4);
+  lwr::tt::print(", solver iterations ");
+  lwr::tt::printInt(g_report.iterations);
+  lwr::tt::print(", rounds ");
+  lwr::tt::printInt(g_ctrl.lastSolution().outer_iterations);
+  lwr::tt::print(", retreat iterations ");
+  lwr::tt::printInt(g_report.retreat_iterations);
+  lwr::tt::newline();
+}
 
 // One controller step, counted on the M7 (0 elsewhere).
 std::uint64_t countedStep(const tgt::ReplayTick& tick) {
@@ -147,9 +176,11 @@ void compareTick(const tgt::ReplayTick& tick, Totals& t) {
   t.torque_mismatch += rel <= kRelTolerance ? 0U : 1U;
   t.status_mismatch += status_differs ? 1U : 0U;
   t.fault_mismatch += faults_differ ? 1U : 0U;
-  if ((status_differs || faults_differ || rel > kRelTolerance) &&
-      t.first_mismatch_tick == 0xFFFFFFFFU) {
-    t.first_mismatch_tick = t.ticks;
+  const bool mismatch = status_differs || faults_differ || !(rel <= kRelTolerance);
+  if (mismatch && t.first_mismatch_tick == 0xFFFFFFFFU) t.first_mismatch_tick = t.ticks;
+  if (mismatch && t.printed_mismatches < kMaxPrintedMismatches) {
+    ++t.printed_mismatches;
+    printMismatch(tick, rel, t);
   }
 }
 
