@@ -19,9 +19,9 @@ set(CMAKE_NM arm-none-eabi-nm CACHE FILEPATH "")
 set(_lwr_m7_arch "-mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb")
 # -ffp-contract=off: GCC contracts a*b+c into one fused multiply-add (VFMA.F64, rounded
 # once) by default, also in ISO C++ mode; the x86-64 host has no FMA in its baseline ISA
-# and rounds twice. The contraction changed torques by up to 1.4e-6 relative and flipped
-# status words / fault flags on random inputs, so the board must round like the host
-# (replay equivalence, tests/targets/replay_on_target.cpp).
+# and rounds twice (replay equivalence, tests/targets/replay_on_target.cpp). With the flag
+# the M7 rounds like a host build without SIMD; the host's SSE2 summation order in Eigen
+# still differs, so ill-conditioned ticks can differ beyond rounding (not fixed here).
 set(_lwr_fp "-ffp-contract=off")
 set(CMAKE_C_FLAGS_INIT "${_lwr_m7_arch} ${_lwr_fp} -ffunction-sections -fdata-sections")
 # -fstack-usage / -fcallgraph-info=su: per-function frames and call edges for the static
