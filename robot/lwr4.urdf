@@ -17,7 +17,7 @@
   CAVEATS:
     * effort limits here are the rtt_lwr values 200/200/100/100/100/30/30 Nm and velocity
       limits 112.5 deg/s (180 deg/s on joint_4); the commonly quoted LWR4+ values are
-      176/176/100/100/100/38/38 Nm and 110/110/128/128/204/184/184 deg/s (see lwr4_params.md).
+      176/176/100/100/100/38/38 Nm and 110/110/128/128/204/184/184 deg/s (see docs/robot.md).
     * <dynamics friction damping> values are ad-hoc simulation tuning (not identified).
     * Mesh files (package://lwr_description/...) are not included.
     * Joint names joint_0..joint_6 = KUKA axes A1, A2, E1, A3, A4, A5, A6.
@@ -25,11 +25,11 @@
       total 13.6 kg incl. link_0); COM y-signs match mesh centroids, but the products of
       inertia (iyz) have the OPPOSITE sign to those computed from the same meshes -> possible
       SolidWorks sign-convention issue (all 8 links, consistently). If you trust the meshes,
-      negate ixy/ixz/iyz. See lwr4_params.md.
+      negate ixy/ixz/iyz. See docs/robot.md.
 -->
 <!--
   PROJECT CHANGES (the only ones): <limit effort/velocity> replaced by the LWR4+ limit set A
-  (CentroEPiaggio/kuka-lwr kuka_lwr.urdf.xacro, FloBaRoID; see shared/lwr4/lwr4_params.md section 2):
+  (CentroEPiaggio/kuka-lwr kuka_lwr.urdf.xacro, FloBaRoID; see docs/robot.md section 2):
   effort 176/176/100/100/100/38/38 N.m, velocity 110/110/128/128/204/184/184 deg/s.
   Position limits, kinematics and inertials are the rtt_lwr values as published.
   This file is the single source of truth for the robot: firmware/include/lwr/model/robot_params.hpp

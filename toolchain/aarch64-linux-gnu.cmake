@@ -1,5 +1,5 @@
 # Toolchain for the 64-bit Arm Linux control board (Cortex-A53/A72 class, PREEMPT_RT),
-# DESIGN section 4. Debian's cross compiler; tests run under qemu-aarch64 user-mode
+# docs/architecture.md §4. Debian's cross compiler; tests run under qemu-aarch64 user-mode
 # emulation with the cross sysroot (CTest prefixes every test command with the emulator).
 set(CMAKE_SYSTEM_NAME Linux)
 set(CMAKE_SYSTEM_PROCESSOR aarch64)

@@ -1,5 +1,5 @@
 # Toolchain for the bare-metal Cortex-M7 control board (STM32H7 class, double-precision
-# FPU), DESIGN section 4. Debian's arm-none-eabi GCC with newlib. The emulated board is
+# FPU), docs/architecture.md §4. Debian's arm-none-eabi GCC with newlib. The emulated board is
 # QEMU's mps2-an500 (a Cortex-M7); toolchain/qemu-cortex-m7.sh boots each test image
 # there and returns its semihosting exit code, so CTest runs the images like programs.
 set(CMAKE_SYSTEM_NAME Generic)

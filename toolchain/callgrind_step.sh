@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Host instruction count per controller step (DESIGN section 3: repeatable on a noisy
+# Host instruction count per controller step (docs/architecture.md §3: repeatable on a noisy
 # machine): runs the host build of tests/targets/step_budget_on_target.cpp (the same
 # closed-loop and adversarial states as the Cortex-M7 budget test) under callgrind,
 # collecting only inside lwr::control::Controller::step, and divides the instructions

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Memory report of a bare-metal Cortex-M7 image against the board budgets (issue 6).
+"""Memory report of a bare-metal Cortex-M7 image against the board budgets (docs/targets.md).
 
   memory_report.py --elf IMAGE --build-dir DIR [--run WRAPPER] [--stack-root PREFIX ...]
                    [--flash-max B] [--ram-max B] [--stack-max B]

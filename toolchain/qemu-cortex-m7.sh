@@ -9,7 +9,7 @@
 # - Arguments after the image reach it through semihosting SYS_GET_CMDLINE.
 # - Always -icount shift=0: the virtual clock advances exactly 1 ns per executed
 #   instruction, so SysTick (25 MHz processor clock) counts instructions / 40 and the
-#   instruction-budget tests are repeatable run after run (DESIGN section 3).
+#   instruction-budget tests are repeatable run after run (docs/architecture.md §3).
 # - LWR_QEMU_TIMEOUT (seconds, default 300): a hung image is killed and reported (124).
 set -uo pipefail
 if [ $# -lt 1 ]; then

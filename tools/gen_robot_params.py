@@ -62,7 +62,7 @@ def main(argv):
     w("// Regenerate: /usr/bin/python3 tools/gen_robot_params.py robot/lwr4.urdf firmware/include/lwr/model/robot_params.hpp")
     w("// Checked by the CTest test robot_params_match_urdf.")
     w("//")
-    w("// Sources (see robot/lwr4.urdf header and shared/lwr4/lwr4_params.md):")
+    w("// Sources (see robot/lwr4.urdf header and docs/robot.md):")
     w("//   kinematics and inertials: kuka-isir/rtt_lwr lwr.urdf.xacro @ fb98c7e (SolidWorks CAD inertials);")
     w("//   position limits: same file; velocity and torque limits: LWR4+ set A")
     w("//   (CentroEPiaggio/kuka-lwr kuka_lwr.urdf.xacro, FloBaRoID), not verified against a KUKA sheet.")

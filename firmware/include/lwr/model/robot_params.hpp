@@ -2,7 +2,7 @@
 // Regenerate: /usr/bin/python3 tools/gen_robot_params.py robot/lwr4.urdf firmware/include/lwr/model/robot_params.hpp
 // Checked by the CTest test robot_params_match_urdf.
 //
-// Sources (see robot/lwr4.urdf header and shared/lwr4/lwr4_params.md):
+// Sources (see robot/lwr4.urdf header and docs/robot.md):
 //   kinematics and inertials: kuka-isir/rtt_lwr lwr.urdf.xacro @ fb98c7e (SolidWorks CAD inertials);
 //   position limits: same file; velocity and torque limits: LWR4+ set A
 //   (CentroEPiaggio/kuka-lwr kuka_lwr.urdf.xacro, FloBaRoID), not verified against a KUKA sheet.
