@@ -7,6 +7,7 @@
 #include <random>
 
 #include "lwr/common/types.hpp"
+#include "lwr/control/tick_dynamics.hpp"
 #include "lwr/control/trajectory.hpp"
 
 namespace lwr::control::test {
@@ -73,5 +74,21 @@ inline Vec7<double> homePosture() {
   q << 0.1, 0.6, -0.1, -1.3, 0.1, 0.8, 0.0;
   return q;
 }
+
+// Owned storage for a TickDynamics view in the building-block tests: fill the quantities a
+// block uses, then pass view() (the rest stay identity / zero).
+struct DynamicsStorage {
+  Vec7<double> q = Vec7<double>::Zero(), qd = Vec7<double>::Zero();
+  Mat7<double> M = Mat7<double>::Identity(), L = Mat7<double>::Identity();
+  Mat7<double> Minv = Mat7<double>::Identity();
+  Vec7<double> b = Vec7<double>::Zero(), g = Vec7<double>::Zero();
+  Pose<double> ee_pose{};
+  Mat6x7<double> J = Mat6x7<double>::Zero();
+  Vec6<double> Jdot_qd = Vec6<double>::Zero();
+  double dt_s = 1e-3;
+  TickDynamics view() const {
+    return TickDynamics{q, qd, M, L, Minv, b, g, ee_pose, J, Jdot_qd, dt_s, 0.0};
+  }
+};
 
 }  // namespace lwr::control::test

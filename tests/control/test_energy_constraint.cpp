@@ -35,6 +35,27 @@ EnergySetup randomSetup(std::mt19937& rng) {
   s.m_eq = 1.0 / (s.JC * s.Minv * s.JC.transpose())(0, 0);  // eq. 2, independent of L
   return s;
 }
+// The setup as the building blocks take it: the tick's dynamics and the contact terms.
+test::DynamicsStorage dynamicsOf(const EnergySetup& s, double dt) {
+  test::DynamicsStorage d;
+  d.qd = s.qd;
+  d.M = s.M;
+  d.L = s.L;
+  d.Minv = s.Minv;
+  d.b = s.b;
+  d.dt_s = dt;
+  return d;
+}
+EnergyContact contactOf(const EnergySetup& s, double v_obs_n,
+                        const Vec3<double>& p_O_dot = Vec3<double>::Zero()) {
+  EnergyContact c;
+  c.J_C = s.JC;
+  c.J_v = s.Jv;
+  c.m_eq_kg = s.m_eq;
+  c.obstacle_velocity_n_m_s = v_obs_n;
+  c.obstacle_velocity_m_s = p_O_dot;
+  return c;
+}
 }  // namespace
 
 TEST(EnergyConstraint, LimitInEachZone) {
@@ -81,7 +102,8 @@ TEST(EnergyConstraint, SignedRowEqualsBruteForceEnergyOfThePrediction) {
     const double E = trial % 5 == 0 ? 0.0 : 0.05 * (trial % 7);
     Row7<double> a = Row7<double>::Zero();
     double ub = 0.0;
-    ASSERT_EQ(signedEnergyRow(s.JC, s.Minv, s.qd, s.b, v_obs, s.m_eq, E, dt, a, ub), Status::kOk);
+    ASSERT_EQ(signedEnergyRow(dynamicsOf(s, dt).view(), contactOf(s, v_obs), E, a, ub),
+              Status::kOk);
     for (int k = 0; k < 30; ++k) {
       const Vec7<double> tau = test::randomMatrix<7, 1>(rng, 60.0);
       const Vec7<double> qd_next = s.qd + dt * s.M.lu().solve(tau - s.b);  // eq. 13
@@ -106,11 +128,13 @@ TEST(EnergyConstraint, MovingAwayIsNeverLimitedAndApproachIsCappedExactly) {
   const EnergySetup s = randomSetup(rng);
   Row7<double> a = Row7<double>::Zero();
   double ub = 0.0;
-  ASSERT_EQ(signedEnergyRow(s.JC, s.Minv, s.qd, s.b, 0.0, s.m_eq, E, dt, a, ub), Status::kOk);
+  const test::DynamicsStorage dyn = dynamicsOf(s, dt);
+  const EnergyContact contact = contactOf(s, 0.0);
+  ASSERT_EQ(signedEnergyRow(dyn.view(), contact, E, a, ub), Status::kOk);
   // Torque direction that changes v+ fastest: tau = tau0 + alpha * a^T.
   const Vec7<double> dir = a.transpose().normalized();
   auto vnext = [&](const Vec7<double>& tau) {
-    return predictedApproachVelocity(s.JC, s.Minv, s.qd, s.b, 0.0, tau, dt);
+    return predictedApproachVelocity(dyn.view(), contact, tau);
   };
   // Boundary torque: a tau = ub exactly -> v+ = sqrt(2 E / m_eq).
   const Vec7<double> tau_b = dir * (ub / a.dot(dir));
@@ -124,7 +148,7 @@ TEST(EnergyConstraint, MovingAwayIsNeverLimitedAndApproachIsCappedExactly) {
     EXPECT_LE(a.dot(tau), ub);
   }
   // E_lim < 0 forces a retreat at sqrt(-2E/m_eq).
-  ASSERT_EQ(signedEnergyRow(s.JC, s.Minv, s.qd, s.b, 0.0, s.m_eq, -E, dt, a, ub), Status::kOk);
+  ASSERT_EQ(signedEnergyRow(dyn.view(), contact, -E, a, ub), Status::kOk);
   const Vec7<double> tau_n = dir * (ub / a.dot(dir));
   EXPECT_NEAR(vnext(tau_n), -std::sqrt(2 * E / s.m_eq), 1e-9);
 }
@@ -136,7 +160,8 @@ TEST(EnergyConstraint, PointConeEqualsKineticEnergyOfThePoint) {
     const EnergySetup s = randomSetup(rng);
     const Vec3<double> pO = test::randomMatrix<3, 1>(rng, 0.5);
     EnergyCone<7> cone;
-    ASSERT_EQ(pointKineticCone(s.Jv, s.Minv, s.qd, s.b, pO, 0.3, dt, cone), Status::kOk);
+    ASSERT_EQ(pointKineticCone(dynamicsOf(s, dt).view(), contactOf(s, 0.0, pO), 0.3, cone),
+              Status::kOk);
     EXPECT_NEAR(cone.d, std::sqrt(0.6), 1e-15);
     const Mat3<double> Lambda = (s.Jv * s.Minv * s.Jv.transpose()).inverse();
     for (int k = 0; k < 10; ++k) {
@@ -156,7 +181,7 @@ TEST(EnergyConstraint, ArmConeEqualsKineticEnergyOfTheArm) {
   for (int trial = 0; trial < 100; ++trial) {
     const EnergySetup s = randomSetup(rng);
     EnergyCone<7> cone;
-    ASSERT_EQ(armKineticCone(s.L, s.qd, s.b, 0.2, dt, cone), Status::kOk);
+    ASSERT_EQ(armKineticCone(dynamicsOf(s, dt).view(), 0.2, cone), Status::kOk);
     for (int k = 0; k < 10; ++k) {
       const Vec7<double> tau = test::randomMatrix<7, 1>(rng, 60.0);
       const Vec7<double> qdn = s.qd + dt * s.M.lu().solve(tau - s.b);
@@ -216,24 +241,36 @@ PredictionErrors predictionErrors(double dt) {
     };
     const Vec3<double> w_true = (pointAt(dt + h) - pointAt(dt - h)) / (2.0 * h);
     const double v_true = n.dot(w_true);
-    const double v_with = predictedApproachVelocity(JC, Minv, qd, b, 0.0, tau, dt, n.dot(jd));
+    test::DynamicsStorage dyn;
+    dyn.qd = qd;
+    dyn.Minv = Minv;
+    dyn.b = b;
+    dyn.dt_s = dt;
+    EnergyContact with_jd;  // eq. 14 with the velocity-product term
+    with_jd.J_C = JC;
+    with_jd.J_v = Jv;
+    with_jd.jdot_qd_m_s2 = jd;
+    with_jd.jdot_qd_n_m_s2 = n.dot(jd);
+    EnergyContact without_jd = with_jd;  // the paper's first-order form
+    without_jd.jdot_qd_m_s2.setZero();
+    without_jd.jdot_qd_n_m_s2 = 0.0;
+    const double v_with = predictedApproachVelocity(dyn.view(), with_jd, tau);
     e.with_row += std::fabs(v_with - v_true);
-    e.without_row += std::fabs(predictedApproachVelocity(JC, Minv, qd, b, 0.0, tau, dt) - v_true);
+    e.without_row += std::fabs(predictedApproachVelocity(dyn.view(), without_jd, tau) - v_true);
     // The row a tau <= ub is exactly v+ <= v_max with the same prediction.
     Row7<double> a;
     double ub = 0.0;
     const double m_eq = 1.0 / (JC * Minv * JC.transpose())(0, 0);
-    EXPECT_EQ(signedEnergyRow(JC, Minv, qd, b, 0.0, m_eq, 0.05, dt, a, ub, n.dot(jd)), Status::kOk);
+    with_jd.m_eq_kg = m_eq;
+    EXPECT_EQ(signedEnergyRow(dyn.view(), with_jd, 0.05, a, ub), Status::kOk);
     EXPECT_NEAR(a.dot(tau) - ub, (v_with - maxApproachVelocity(0.05, m_eq)) / dt,
                 1e-9 * (1.0 + std::fabs(ub)));
     // The point cone: ||F tau + g||^2 = w+^T G^-1 w+ (twice the kinetic energy of C).
     const Mat3<double> G = Jv * Minv * Jv.transpose();
     const double e_true = w_true.dot(G.inverse() * w_true);
     EnergyCone<7> with, without;
-    EXPECT_EQ(pointKineticCone(Jv, Minv, qd, b, Vec3<double>::Zero(), 0.3, dt, with, jd),
-              Status::kOk);
-    EXPECT_EQ(pointKineticCone(Jv, Minv, qd, b, Vec3<double>::Zero(), 0.3, dt, without),
-              Status::kOk);
+    EXPECT_EQ(pointKineticCone(dyn.view(), with_jd, 0.3, with), Status::kOk);
+    EXPECT_EQ(pointKineticCone(dyn.view(), without_jd, 0.3, without), Status::kOk);
     e.with_cone += std::fabs((with.F * tau + with.g).squaredNorm() - e_true);
     e.without_cone += std::fabs((without.F * tau + without.g).squaredNorm() - e_true);
   }

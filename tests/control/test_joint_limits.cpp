@@ -46,9 +46,16 @@ TEST(JointLimits, OneStepRowsEqualTheBruteForcePrediction) {
   int inside = 0, outside = 0;
   for (int trial = 0; trial < 300; ++trial) {
     const Case c = randomCase(rng, p, 0.5);
-    Mat7<double> A;
-    Vec7<double> lbA, ubA, lb, ub;
-    ASSERT_EQ(jointLimitRows(p, c.q, c.qd, c.Minv, c.b, dt, A, lbA, ubA, lb, ub), Status::kOk);
+    test::DynamicsStorage dyn;
+    dyn.q = c.q;
+    dyn.qd = c.qd;
+    dyn.Minv = c.Minv;
+    dyn.b = c.b;
+    dyn.dt_s = dt;
+    JointLimitRows rows;
+    ASSERT_EQ(jointLimitRows(p, dyn.view(), rows), Status::kOk);
+    const Mat7<double>& A = rows.A;
+    const Vec7<double>&lbA = rows.lbA, &ubA = rows.ubA, &lb = rows.tau_lb, &ub = rows.tau_ub;
     EXPECT_EQ(lb, -p.tau_max_Nm);
     EXPECT_EQ(ub, p.tau_max_Nm);
     for (int k = 0; k < 20; ++k) {
@@ -79,9 +86,16 @@ TEST(JointLimits, BrakingRowsEqualTheBrakingConditionOnThePrediction) {
   int inside = 0, outside = 0;
   for (int trial = 0; trial < 300; ++trial) {
     const Case c = randomCase(rng, p, 0.5);
-    Mat7<double> A;
-    Vec7<double> lbA, ubA, lb, ub;
-    ASSERT_EQ(jointLimitRows(p, c.q, c.qd, c.Minv, c.b, dt, A, lbA, ubA, lb, ub), Status::kOk);
+    test::DynamicsStorage dyn;
+    dyn.q = c.q;
+    dyn.qd = c.qd;
+    dyn.Minv = c.Minv;
+    dyn.b = c.b;
+    dyn.dt_s = dt;
+    JointLimitRows rows;
+    ASSERT_EQ(jointLimitRows(p, dyn.view(), rows), Status::kOk);
+    const Mat7<double>& A = rows.A;
+    const Vec7<double>&lbA = rows.lbA, &ubA = rows.ubA;
     for (int k = 0; k < 20; ++k) {
       const Vec7<double> tau = test::randomMatrix<7, 1>(rng, 20.0);
       const Prediction pr = predict(c.q, c.qd, c.Minv, c.b, tau, dt);

@@ -72,15 +72,13 @@ OpenLoopRun runOpenLoop(double m_true, double m_max, double t_end, const Payload
     const double t = plant.t_s;
     const Vec7<double> q = plant.q, qd = plant.qd;
     EXPECT_EQ(updateModel(nominal, nd, q, qd), Status::kOk);
-    Mat3x7<double> J_p;
-    Vec3<double> jd;
-    EXPECT_EQ(payloadPointTerms(nominal, nd, kCom, qd, J_p, jd), Status::kOk);
+    PayloadPoint point;
+    EXPECT_EQ(payloadPointTerms(nominal, nd, kCom, qd, point), Status::kOk);
     const bool forced = t >= t_force - 0.5 * kDt;
     if (have_prev) {
       Vec7<double> r, y;
-      EXPECT_EQ(payloadResidual(nd.M, nd.b, J_p, jd, nominal.gravity_m_s2, qd, qd_prev, tau_prev,
-                                kDt, r, y),
-                Status::kOk);
+      const PayloadSample sample{nd.M, nd.b, qd, qd_prev, tau_prev, kDt};
+      EXPECT_EQ(payloadResidual(sample, point, nominal.gravity_m_s2, r, y), Status::kOk);
       const double before = run.state.m_hat_kg;
       EXPECT_EQ(
           updatePayloadEstimate(p, m_max, kDt, r, y, forced && freeze_during_force, run.state),
@@ -101,7 +99,7 @@ OpenLoopRun runOpenLoop(double m_true, double m_max, double t_end, const Payload
     const Vec7<double> tau = nd.g + 200.0 * (nd.M * (q_ref - q)) - 25.0 * (nd.M * qd);
     // The plant sees tau (+ J_p^T F_ext during the "contact").
     Vec7<double> tau_plant = tau;
-    if (forced) tau_plant += J_p.transpose() * F_ext;
+    if (forced) tau_plant += point.J_p.transpose() * F_ext;
     qd_prev = qd;
     tau_prev = tau;
     have_prev = true;
@@ -130,10 +128,9 @@ TEST(PayloadEstimator, AddedPayloadTermsEqualTheMergedLinkModel) {
       Data<double> dn, dm;
       ASSERT_EQ(updateModel(nominal, dn, q, qd), Status::kOk);
       ASSERT_EQ(updateModel(merged, dm, q, qd), Status::kOk);
-      Mat3x7<double> J_p = Mat3x7<double>::Zero();
-      Vec3<double> jd = Vec3<double>::Zero();
-      ASSERT_EQ(payloadPointTerms(nominal, dn, kCom, qd, J_p, jd), Status::kOk);
-      addPayloadToModel(m, J_p, jd, nominal.gravity_m_s2, true, dn);
+      PayloadPoint point;
+      ASSERT_EQ(payloadPointTerms(nominal, dn, kCom, qd, point), Status::kOk);
+      addPayloadToModel(m, point, nominal.gravity_m_s2, true, dn);
       EXPECT_LT(relErr(dn.M, dm.M), 1e-12) << "m " << m << " trial " << trial;
       EXPECT_LT(relErr(dn.g, dm.g), 1e-12) << "m " << m << " trial " << trial;
       EXPECT_LT(relErr(dn.b, dm.b), 1e-12) << "m " << m << " trial " << trial;
@@ -237,23 +234,26 @@ TEST(PayloadEstimator, RejectsNonFiniteInputAndInvalidParameters) {
   // payloadResidual: non-finite state or torque.
   const Mat7<double> M = Mat7<double>::Identity();
   const Vec7<double> b = Vec7<double>::Zero(), z = Vec7<double>::Zero();
-  const Mat3x7<double> J = Mat3x7<double>::Ones();
-  const Vec3<double> g(0, 0, -9.81), jd = Vec3<double>::Zero();
+  PayloadPoint pt;
+  pt.J_p = Mat3x7<double>::Ones();
+  const Vec3<double> g(0, 0, -9.81);
   Vec7<double> ro, yo;
   Vec7<double> qn = z;
   qn(2) = nan;
-  EXPECT_EQ(payloadResidual(M, b, J, jd, g, qn, z, z, kDt, ro, yo), Status::kNonFiniteInput);
-  EXPECT_EQ(payloadResidual(M, b, J, jd, g, z, qn, z, kDt, ro, yo), Status::kNonFiniteInput);
-  EXPECT_EQ(payloadResidual(M, b, J, jd, g, z, z, qn, kDt, ro, yo), Status::kNonFiniteInput);
-  EXPECT_EQ(payloadResidual(M, b, J, jd, g, z, z, z, -kDt, ro, yo), Status::kInvalidArgument);
+  EXPECT_EQ(payloadResidual(PayloadSample{M, b, qn, z, z, kDt}, pt, g, ro, yo),
+            Status::kNonFiniteInput);
+  EXPECT_EQ(payloadResidual(PayloadSample{M, b, z, qn, z, kDt}, pt, g, ro, yo),
+            Status::kNonFiniteInput);
+  EXPECT_EQ(payloadResidual(PayloadSample{M, b, z, z, qn, kDt}, pt, g, ro, yo),
+            Status::kNonFiniteInput);
+  EXPECT_EQ(payloadResidual(PayloadSample{M, b, z, z, z, -kDt}, pt, g, ro, yo),
+            Status::kInvalidArgument);
   // payloadPointTerms: non-finite COM.
   const Model<double> model = makeLwr4Model<double>();
   Data<double> d;
   ASSERT_EQ(updateModel(model, d, homePosture(), z), Status::kOk);
-  Mat3x7<double> Jo;
-  Vec3<double> jdo;
-  EXPECT_EQ(payloadPointTerms(model, d, Vec3<double>(nan, 0, 0), z, Jo, jdo),
-            Status::kNonFiniteInput);
+  PayloadPoint po;
+  EXPECT_EQ(payloadPointTerms(model, d, Vec3<double>(nan, 0, 0), z, po), Status::kNonFiniteInput);
 
   // Parameters.
   PayloadEstimatorParams q = p;

@@ -68,7 +68,16 @@ TEST(Task, QpObjectiveEqualsTheCostOfEq16) {
     const double eps = 1e-3;
     Mat7<double> H;
     Vec7<double> f;
-    ASSERT_EQ(taskCost(J, Minv, b, jdqd, xdd, Qt, eps, Qr, tref, H, f), Status::kOk);
+    test::DynamicsStorage dyn;
+    dyn.Minv = Minv;
+    dyn.J = J;
+    dyn.b = b;
+    dyn.Jdot_qd = jdqd;
+    TaskWeights w;
+    w.Qt = Qt;
+    w.epsilon = eps;
+    w.Qr = Qr;
+    ASSERT_EQ(taskCost(dyn.view(), w, xdd, tref, H, f), Status::kOk);
     EXPECT_LT((H - H.transpose()).norm(), 1e-12);
     auto cost = [&](const Vec7<double>& tau) {
       const Vec6<double> g = xdd - (J * M.ldlt().solve(tau - b) + jdqd);  // independent M^-1
@@ -93,9 +102,16 @@ TEST(Task, UnconstrainedMinimiserAchievesTheTaskAcceleration) {
   const Vec6<double> xdd = test::randomMatrix<6, 1>(rng, 5.0);
   Mat7<double> H;
   Vec7<double> f;
-  ASSERT_EQ(taskCost(J, Minv, b, jdqd, xdd, Vec6<double>::Ones(), 1e-10, Vec7<double>::Ones(),
-                     Vec7<double>::Zero(), H, f),
-            Status::kOk);
+  test::DynamicsStorage dyn;
+  dyn.Minv = Minv;
+  dyn.J = J;
+  dyn.b = b;
+  dyn.Jdot_qd = jdqd;
+  TaskWeights w;
+  w.Qt = Vec6<double>::Ones();
+  w.epsilon = 1e-10;
+  w.Qr = Vec7<double>::Ones();
+  ASSERT_EQ(taskCost(dyn.view(), w, xdd, Vec7<double>::Zero(), H, f), Status::kOk);
   const Vec7<double> tau = H.ldlt().solve(-f);
-  EXPECT_LT(taskResidual(J, Minv, b, jdqd, xdd, tau).norm(), 1e-5);
+  EXPECT_LT(taskResidual(dyn.view(), xdd, tau).norm(), 1e-5);
 }

@@ -1,7 +1,10 @@
-// The energy-constrained torque controller: ONE step per tick (DESIGN section 2):
-//   validate input -> model update -> task (eq. 10, 11, 16) -> QP assembly (joint-limit
-//   rows eq. 12, 13 + braking, energy row/cone eq. 14, 15) -> solve -> command checks
-//   (finite, within tau limits, optional rate) -> output.
+// The energy-constrained torque controller: ONE step per tick, a one-way pipeline
+// (docs/architecture.md §1):
+//   read inputs (clock, joint state, the obstacle message into the ObstacleTracker) ->
+//   model update and one TickDynamics snapshot -> task (eq. 10, 11, 16) -> QP assembly
+//   (joint-limit rows eq. 12, 13 + braking, energy row/cone eq. 14, 15) -> solve ->
+//   command selection {tau, mode, faults} (tracking, best point, retreat, braking) ->
+//   post-processing (finite, torque limits, rate limit) -> command, then the report.
 // No heap, no exceptions, bounded loops. step() ALWAYS writes a finite torque within
 // the torque limits and reports why it chose it (fault flags, mode). Safe behaviours
 // and fault semantics: docs/controller.md.
@@ -12,13 +15,17 @@
 
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
+#include "lwr/control/command.hpp"
 #include "lwr/control/contact_point.hpp"
 #include "lwr/control/controller_config.hpp"
 #include "lwr/control/energy_constraint.hpp"
 #include "lwr/control/fault_flags.hpp"
 #include "lwr/control/obstacle_filter.hpp"
 #include "lwr/control/obstacle_geometry.hpp"
+#include "lwr/control/obstacle_tracker.hpp"
 #include "lwr/control/payload_estimator.hpp"
+#include "lwr/control/tick_dynamics.hpp"
+#include "lwr/control/tick_trace.hpp"
 #include "lwr/control/time_scaling.hpp"
 #include "lwr/control/trajectory.hpp"
 #include "lwr/hal/messages.hpp"
@@ -26,10 +33,7 @@
 #include "lwr/model/model.hpp"
 #include "lwr/qp/problem.hpp"
 #include "lwr/qp/solver.hpp"
-#if __has_include("lwr/qp/text_format.hpp")
 #include "lwr/qp/text_format.hpp"
-#define LWR_CONTROL_HAS_QP_TEXT_FORMAT 1
-#endif
 
 namespace lwr::control {
 
@@ -133,41 +137,112 @@ class Controller {
   bool configured() const { return configured_; }
   const ControllerConfig& config() const { return cfg_; }
   const Trajectory& trajectory() const { return traj_; }
-  const PhaseClock& phaseClock() const { return phase_; }
+  const PhaseClock& phaseClock() const { return task_.phase; }
   // The limits the QP rows enforce (cfg.limits tightened by cfg.limit_margin).
   const JointLimitParams& qpLimits() const { return qp_limits_; }
   const Model<double>& model() const { return model_; }
   const Data<double>& data() const { return data_; }
   // The QP of the last tick in which it was assembled (for dumps / offline replay).
-  const QpProblem& lastProblem() const { return problem_; }
-  const QpSolution& lastSolution() const { return solution_; }
-  const Mat7<double>& lastMinv() const { return Minv_; }
-  qp::Settings& solverSettings() { return settings_; }
-#if defined(LWR_CONTROL_HAS_QP_TEXT_FORMAT)
+  const QpProblem& lastProblem() const { return qp_.problem; }
+  const QpSolution& lastSolution() const { return qp_.solution; }
+  const Mat7<double>& lastMinv() const { return mass_inverse_.Minv; }
+  qp::Settings& solverSettings() { return qp_.settings; }
   // The QP of the last assembled tick in the solver tool's replay format
   // (docs/qp_file_format.md) into a caller buffer; returns characters written, 0 if
   // the buffer is too small. Size: kQpDumpCapacity.
   static constexpr std::size_t kQpDumpCapacity =
       qp::formatProblemCapacity<kQpVars, kQpRows, kQpCones, kQpConeDim>();
   [[nodiscard]] std::size_t dumpLastQp(char* buf, std::size_t cap, const char* name) const {
-    return qp::formatProblem(problem_, name, buf, cap);
+    return qp::formatProblem(qp_.problem, name, buf, cap);
   }
-#endif
 
  private:
-  void brakingTorque(const Vec7<double>& g, const Mat7<double>& M, const Vec7<double>& qd,
-                     Vec7<double>& tau) const;
-  bool pointSatisfiesConstraints(const QpProblem& p, const Vec7<double>& x) const;
-  // Retreat QP (docs/controller.md "Retreat"): a = J_C M^-1 (1x7), tau_ref = the damped
-  // braking torque (tie-break). On success retreat_solution_.x is the retreat torque.
-  bool solveRetreat(const Row7<double>& a, const Vec7<double>& tau_ref, StepReport& report);
-  bool obstacleFilterOn() const {
-    return cfg_.obstacle_position_sigma_m > 0.0 || cfg_.obstacle_filter_time_constant_s > 0.0;
-  }
-  void holdLastValidAfterModelFailure(std::uint32_t faults, double now_s,
-                                      hal::TorqueCommandMsg& command, StepReport& report);
-  void finish(const Vec7<double>& tau_in, Mode mode, std::uint32_t faults, double now_s,
-              hal::TorqueCommandMsg& command, StepReport& report);
+  // What earlier ticks left for this one.
+  struct History {
+    bool have_time = false;  // controller clock
+    double last_now_s = 0.0;
+    double start_s = 0.0;
+    bool have_joint_stamp = false;
+    double last_joint_stamp_s = 0.0;
+    bool have_valid_state = false;  // the last usable sample and its model
+    double last_valid_s = 0.0;
+    double last_valid_stamp_s = 0.0;  // its joint stamp (payload residual over one tick)
+    Vec7<double> last_qd = Vec7<double>::Zero();
+    Vec7<double> last_g = Vec7<double>::Zero();
+    Mat7<double> last_M = Mat7<double>::Identity();
+    bool have_last_tau = false;  // the last command written
+    Vec7<double> last_tau = Vec7<double>::Zero();
+    Vec3<double> last_n = Vec3<double>::UnitX();  // closest-point fallback direction
+  };
+  // Payload estimation: estimator state, the freeze decision for the next tick and the
+  // estimate added to this tick's M (the m_eq bound).
+  struct PayloadTracking {
+    PayloadEstimatorState estimator{};
+    bool freeze_next = true;
+    double mass_in_M_kg = 0.0;
+  };
+  // QP storage (plain structs sized at compile time). The retreat QP has its own, so the
+  // tracking QP (lastProblem(), its warm start) is the same whether or not a retreat is
+  // computed.
+  struct QpStorage {
+    QpProblem problem{};
+    QpSolution solution{};
+    QpWorkspace workspace{};
+    qp::Settings settings{};
+    QpProblem retreat_problem{};
+    QpSolution retreat_solution{};
+    QpWorkspace retreat_workspace{};
+  };
+  // Time scaling of the trajectory (time_scaling.hpp).
+  struct TaskTiming {
+    PhaseClock phase{};
+    double phase_updated_at_s = 0.0;
+    double rate_target = 1.0;  // from the last tick's tracking error
+  };
+  struct MassInverse {  // this tick's L^-1 and M^-1
+    Mat7<double> Linv = Mat7<double>::Identity();
+    Mat7<double> Minv = Mat7<double>::Identity();
+  };
+
+  // ---- The tick, in pipeline order (controller.cpp, controller_inputs.cpp,
+  // controller_qp.cpp, controller_select.cpp, controller_report.cpp).
+  Command runTick(const hal::JointStateMsg& js, const hal::ObstacleMsg& obs, double now_s,
+                  std::uint32_t faults, TickTrace& trace);
+  Command controlLaw(const TickDynamics& dyn, double now_s, bool obstacle_fresh,
+                     const Command& brake, TickTrace& trace);
+  // Inputs.
+  double readClock(double now_s, std::uint32_t& faults);
+  JointReading readJointState(const hal::JointStateMsg& js);
+  Command holdLastValid(std::uint32_t faults, double now_s) const;
+  Command holdAfterModelFailure(std::uint32_t faults) const;
+  // Model.
+  bool updateDynamics(const hal::JointStateMsg& js, bool out_of_range, PayloadTrace& trace);
+  bool updatePayload(const hal::JointStateMsg& js, bool out_of_range, PayloadTrace& trace);
+  void keepValidState(const hal::JointStateMsg& js, double now_s, TickTrace& trace);
+  TickDynamics dynamics(const hal::JointStateMsg& js) const;
+  // Task and QP.
+  bool taskStage(const TickDynamics& dyn, double now_s, TaskTrace& trace);
+  bool assembleTrackingQp(const TickDynamics& dyn, const Vec6<double>& xdd_c);
+  bool energyStage(const TickDynamics& dyn, double now_s, bool fresh, std::uint32_t& faults,
+                   ObstacleTrace& trace);
+  void evaluateContact(const TickDynamics& dyn, double now_s, std::uint32_t& faults,
+                       ObstacleTrace& trace);
+  double usedDistance(const ClosestPoints& cp, double now_s, ObstacleTrace& trace) const;
+  void boundNormalUncertainty(const TickDynamics& dyn, const ClosestPoints& cp, double& m_eq_kg,
+                              ObstacleTrace& trace) const;
+  bool addEnergyConstraint(const TickDynamics& dyn, const EnergyContact& contact, double E_lim_J);
+  // Selection.
+  SolveTrace solveTrackingQp(std::uint32_t& faults);
+  Command selectCommand(const TickDynamics& dyn, const Command& brake, const TickTrace& trace,
+                        RetreatTrace& retreat);
+  bool solveRetreat(const Row7<double>& a, const Vec7<double>& tau_ref, RetreatTrace& retreat);
+  AppliedTrace appliedTrace(const TickDynamics& dyn, const ObstacleTrace& obstacle,
+                            const Vec7<double>& tau) const;
+  // Post-processing and output.
+  Command postProcess(const Command& selected);
+  void decidePayloadFreeze(const Command& out, const ObstacleTrace& obstacle);
+  void writeReport(double now_s, const TickTrace& trace, const Command& out,
+                   StepReport& report) const;
 
   Model<double> model_;
   Data<double> data_;
@@ -175,52 +250,12 @@ class Controller {
   JointLimitParams qp_limits_{};  // cfg_.limits tightened by cfg_.limit_margin (configure)
   Trajectory traj_{};
   bool configured_ = false;
-  PhaseClock phase_{};
-  double phase_updated_at_s_ = 0.0;
-  double rate_target_ = 1.0;  // from the last tick's tracking error
-
-  // QP storage (plain structs sized at compile time).
-  QpProblem problem_{};
-  QpSolution solution_{};
-  QpWorkspace workspace_{};
-  qp::Settings settings_{};
-  // Retreat QP: own storage, so the tracking QP (lastProblem(), its warm start) is the
-  // same whether or not a retreat is computed.
-  QpProblem retreat_problem_{};
-  QpSolution retreat_solution_{};
-  QpWorkspace retreat_workspace_{};
-
-  // Per-tick model products.
-  Mat7<double> Linv_ = Mat7<double>::Identity();
-  Mat7<double> Minv_ = Mat7<double>::Identity();
-
-  // History.
-  bool have_time_ = false;
-  double last_now_s_ = 0.0;
-  double start_s_ = 0.0;
-  bool have_joint_stamp_ = false;
-  double last_joint_stamp_s_ = 0.0;
-  bool have_valid_state_ = false;
-  double last_valid_s_ = 0.0;
-  Vec7<double> last_q_ = Vec7<double>::Zero();
-  Vec7<double> last_qd_ = Vec7<double>::Zero();
-  Vec7<double> last_g_ = Vec7<double>::Zero();
-  Mat7<double> last_M_ = Mat7<double>::Identity();
-  bool have_last_tau_ = false;
-  Vec7<double> last_tau_ = Vec7<double>::Zero();
-  bool have_obstacle_ = false;
-  double obstacle_stamp_s_ = 0.0;
-  double obstacle_fresh_at_s_ = 0.0;
-  ObstacleGeom obstacle_{};
-  Vec3<double> obstacle_velocity_ = Vec3<double>::Zero();
-  ObstacleFilterState obstacle_filter_{};  // used when obstacleFilterOn()
-  Vec3<double> last_n_ = Vec3<double>::UnitX();
-  // Payload estimation: state, the joint stamp of the last valid state (the residual
-  // needs qd over exactly one tick) and the freeze decision of the last tick.
-  PayloadEstimatorState payload_{};
-  double last_valid_stamp_s_ = 0.0;
-  bool payload_freeze_next_ = true;
-  double payload_mass_in_M_kg_ = 0.0;  // m_hat added to this tick's M (m_eq bound, step 5)
+  TaskTiming task_{};
+  History history_{};
+  ObstacleTracker obstacle_{};
+  PayloadTracking payload_{};
+  MassInverse mass_inverse_{};
+  QpStorage qp_{};
 };
 
 }  // namespace lwr::control

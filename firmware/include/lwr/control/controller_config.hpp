@@ -86,4 +86,7 @@ struct ControllerConfig {
   double accept_tolerance = 1e-6;     // relative violation accepted on a solver point
 };
 
+// Every value finite and in its documented range (configure() refuses the rest).
+[[nodiscard]] bool valid(const ControllerConfig& c);
+
 }  // namespace lwr::control

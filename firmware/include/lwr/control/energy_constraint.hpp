@@ -1,6 +1,6 @@
-// Energy safety indicator and its constraint on tau (DESIGN section 1, paper eq. 2-9,
-// 14, 15). Pure functions of matrices; the controller feeds them the model's M^-1, L,
-// b and the point Jacobian J_v(C) at the closest point C.
+// Energy safety indicator and its constraint on tau (paper eq. 2-9, 14, 15;
+// docs/method.md). Pure functions of the tick's dynamics (TickDynamics: M^-1, L, b, qd,
+// dt) and the contact terms at the closest point C (EnergyContact).
 //
 //   J_C = n^T J_v(C) (1x7),  1/m_eq = J_C M^-1 J_C^T                         (eq. 2)
 //   v = J_C qd - n^T pdot_O  (positive = approaching)                         (eq. 3)
@@ -11,7 +11,7 @@
 //   (m_eq, n at q_k). The dt Jdot qd term is the velocity-product (centripetal and
 //   Coriolis) acceleration of C at qdd = 0; leaving it out let the plant overshoot the
 //   binding limit by ~0.6-0.9% of E_lim in scenario C. Callers pass jdot_qd = n^T Jdot_v qd
-//   (m/s^2; model pointJdotQdot at C); the default 0 is the paper's first-order form.
+//   (m/s^2; model pointJdotQdot at C); 0 is the paper's first-order form.
 //
 // Variants (EnergyVariant):
 //  kSignedDirectional (paper, eq. 15): 1/2 sign(v+) m_eq v+^2 <= E_lim is exactly the
@@ -36,11 +36,12 @@
 
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
+#include "lwr/control/tick_dynamics.hpp"
 
 namespace lwr::control {
 
 enum class EnergyVariant : std::uint8_t {
-  kNone = 0,               // no energy constraint (DESIGN cases A, B)
+  kNone = 0,               // no energy constraint (scenarios A, B)
   kSignedDirectional = 1,  // paper eq. 14-15 (default)
   kPointKineticCone = 2,   // 3-D cone on the point's kinetic energy
   kArmKineticCone = 3,     // 7-D cone on the arm's kinetic energy
@@ -114,26 +115,38 @@ inline double approachVelocity(const Row7<double>& J_C, const Vec7<double>& qd,
   return J_C.dot(qd) - n_dot_obstacle_velocity_m_s;
 }
 
-// Predicted v+ (eq. 14) for a given tau.
-inline double predictedApproachVelocity(const Row7<double>& J_C, const Mat7<double>& Minv,
-                                        const Vec7<double>& qd, const Vec7<double>& b,
-                                        double n_dot_obstacle_velocity_m_s, const Vec7<double>& tau,
-                                        double dt_s, double jdot_qd_m_s2 = 0.0) {
-  return J_C.dot(qd + dt_s * (Minv * (tau - b))) + dt_s * jdot_qd_m_s2 -
-         n_dot_obstacle_velocity_m_s;
+// The terms of the energy constraint at the closest point C along n (contact_point.hpp
+// computes J_v, J_C, Jdot_v qd and m_eq; eq. 2, 3, 14).
+struct EnergyContact {
+  Row7<double> J_C = Row7<double>::Zero();           // n^T J_v(C)
+  Mat3x7<double> J_v = Mat3x7<double>::Zero();       // point Jacobian at C (point cone)
+  Vec3<double> jdot_qd_m_s2 = Vec3<double>::Zero();  // Jdot_v qd at C (point cone)
+  double jdot_qd_n_m_s2 = 0.0;                       // n^T Jdot_v qd (0: first-order eq. 14)
+  double m_eq_kg = 0.0;                              // eq. 2, with the caller's bounds added
+  Vec3<double> obstacle_velocity_m_s = Vec3<double>::Zero();  // pdot_O (point cone)
+  double obstacle_velocity_n_m_s = 0.0;                       // n^T pdot_O as credited in v (eq. 3)
+  // Approach speed added in the signed row for the uncertainty of n (0: the paper's row).
+  double normal_uncertainty_speed_m_s = 0.0;
+};
+
+// Predicted v+ (eq. 14) for a given tau (n^T pdot_O as credited, no uncertainty speed).
+inline double predictedApproachVelocity(const TickDynamics& dyn, const EnergyContact& c,
+                                        const Vec7<double>& tau) {
+  return c.J_C.dot(dyn.qd_rad_s + dyn.dt_s * (dyn.Minv * (tau - dyn.b))) +
+         dyn.dt_s * c.jdot_qd_n_m_s2 - c.obstacle_velocity_n_m_s;
 }
 
 // Variant kSignedDirectional as one row  a tau <= ub, scaled by 1/dt (units m/s^2):
-//   a = J_C M^-1,  ub = (v_max - J_C qd + n^T pdot_O) / dt + J_C M^-1 b - n^T Jdot_v qd.
-[[nodiscard]] inline Status signedEnergyRow(const Row7<double>& J_C, const Mat7<double>& Minv,
-                                            const Vec7<double>& qd, const Vec7<double>& b,
-                                            double n_dot_obstacle_velocity_m_s, double m_eq_kg,
-                                            double E_lim_J, double dt_s, Row7<double>& a,
-                                            double& ub, double jdot_qd_m_s2 = 0.0) {
-  if (!(m_eq_kg > 0.0) || !(dt_s > 0.0) || !std::isfinite(E_lim_J)) return Status::kOutOfRange;
-  a.noalias() = J_C * Minv;
-  const double v_max = maxApproachVelocity(E_lim_J, m_eq_kg);
-  ub = (v_max - J_C.dot(qd) + n_dot_obstacle_velocity_m_s) / dt_s + a.dot(b) - jdot_qd_m_s2;
+//   a = J_C M^-1,  ub = (v_max - J_C qd + n^T pdot_O) / dt + J_C M^-1 b - n^T Jdot_v qd,
+// n^T pdot_O lowered by the uncertainty speed of n.
+[[nodiscard]] inline Status signedEnergyRow(const TickDynamics& dyn, const EnergyContact& c,
+                                            double E_lim_J, Row7<double>& a, double& ub) {
+  const double dt_s = dyn.dt_s;
+  if (!(c.m_eq_kg > 0.0) || !(dt_s > 0.0) || !std::isfinite(E_lim_J)) return Status::kOutOfRange;
+  a.noalias() = c.J_C * dyn.Minv;
+  const double v_max = maxApproachVelocity(E_lim_J, c.m_eq_kg);
+  const double v_obstacle = c.obstacle_velocity_n_m_s - c.normal_uncertainty_speed_m_s;
+  ub = (v_max - c.J_C.dot(dyn.qd_rad_s) + v_obstacle) / dt_s + a.dot(dyn.b) - c.jdot_qd_n_m_s2;
   return (a.allFinite() && std::isfinite(ub)) ? Status::kOk : Status::kNonFiniteInput;
 }
 
@@ -147,18 +160,19 @@ struct EnergyCone {
 
 // Variant kPointKineticCone into the first 3 rows of a CD >= 3 cone.
 template <int CD>
-[[nodiscard]] inline Status pointKineticCone(
-    const Mat3x7<double>& J_v, const Mat7<double>& Minv, const Vec7<double>& qd,
-    const Vec7<double>& b, const Vec3<double>& obstacle_velocity_m_s, double E_lim_J, double dt_s,
-    EnergyCone<CD>& cone, const Vec3<double>& jdot_qd_m_s2 = Vec3<double>::Zero()) {
+[[nodiscard]] inline Status pointKineticCone(const TickDynamics& dyn, const EnergyContact& c,
+                                             double E_lim_J, EnergyCone<CD>& cone) {
   static_assert(CD >= 3, "point cone needs 3 rows");
-  const Mat3x7<double> JMinv = J_v * Minv;
+  const Mat3x7<double>& J_v = c.J_v;
+  const double dt_s = dyn.dt_s;
+  const Mat3x7<double> JMinv = J_v * dyn.Minv;
   const Mat3<double> G = JMinv * J_v.transpose();
   const Eigen::LLT<Mat3<double>> llt(0.5 * (G + G.transpose()));
   if (llt.info() != Eigen::Success) return Status::kNotPositiveDefinite;
   Mat3x7<double> F3 = dt_s * JMinv;
   // w+ = J_v qd + dt (J_v M^-1 (tau - b) + Jdot_v qd) - pdot_O (eq. 14 for the 3-D point).
-  Vec3<double> g3 = J_v * qd - dt_s * (JMinv * b) + dt_s * jdot_qd_m_s2 - obstacle_velocity_m_s;
+  Vec3<double> g3 =
+      J_v * dyn.qd_rad_s - dt_s * (JMinv * dyn.b) + dt_s * c.jdot_qd_m_s2 - c.obstacle_velocity_m_s;
   // Column by column (vector right-hand sides): no heap fallback on newlib (docs/targets.md).
   for (int j = 0; j < kDof; ++j) {
     Vec3<double> col = F3.col(j);
@@ -174,22 +188,21 @@ template <int CD>
   return (cone.F.allFinite() && cone.g.allFinite()) ? Status::kOk : Status::kNonFiniteInput;
 }
 
-// Variant kArmKineticCone (CD >= 7). L is the lower Cholesky factor of M.
+// Variant kArmKineticCone (CD >= 7), from the Cholesky factor L of M.
 template <int CD>
-[[nodiscard]] inline Status armKineticCone(const Mat7<double>& L, const Vec7<double>& qd,
-                                           const Vec7<double>& b, double E_lim_J, double dt_s,
+[[nodiscard]] inline Status armKineticCone(const TickDynamics& dyn, double E_lim_J,
                                            EnergyCone<CD>& cone) {
   static_assert(CD >= kDof, "arm cone needs 7 rows");
   Mat7<double> Linv = Mat7<double>::Identity();
   for (int j = 0; j < kDof; ++j) {  // vector right-hand sides: no heap fallback on newlib
     Vec7<double> col = Linv.col(j);
-    L.template triangularView<Eigen::Lower>().solveInPlace(col);
+    dyn.L.template triangularView<Eigen::Lower>().solveInPlace(col);
     Linv.col(j) = col;
   }
   cone.F.setZero();
   cone.g.setZero();
-  cone.F.template topRows<kDof>() = dt_s * Linv;
-  cone.g.template head<kDof>() = L.transpose() * qd - dt_s * (Linv * b);
+  cone.F.template topRows<kDof>() = dyn.dt_s * Linv;
+  cone.g.template head<kDof>() = dyn.L.transpose() * dyn.qd_rad_s - dyn.dt_s * (Linv * dyn.b);
   cone.d = std::sqrt(2.0 * std::fmax(E_lim_J, 0.0));
   return (cone.F.allFinite() && cone.g.allFinite()) ? Status::kOk : Status::kNonFiniteInput;
 }

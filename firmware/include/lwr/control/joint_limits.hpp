@@ -1,5 +1,5 @@
 // Physical limits written as rows on tau through the one-tick prediction
-// (DESIGN section 1, paper eq. 12, 13):
+// (paper eq. 12, 13; docs/method.md):
 //   qdd = M^-1 (tau - b),  qd+ = qd + dt qdd,  q+ = q + dt qd + 1/2 dt^2 qdd.
 //
 // Every joint-limit row is a bound on the same linear function of tau, qdd_i =
@@ -32,6 +32,7 @@
 
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
+#include "lwr/control/tick_dynamics.hpp"
 #include "lwr/model/robot_params.hpp"
 
 namespace lwr::control {
@@ -104,21 +105,26 @@ inline void jointAccelerationBounds(const JointLimitParams& p, const Vec7<double
 
 // The 7 joint-limit rows on tau: lbA <= A tau <= ubA with A = M^-1 and
 // lbA = lo + M^-1 b, ubA = hi + M^-1 b (units rad/s^2). Also the torque box.
-[[nodiscard]] inline Status jointLimitRows(const JointLimitParams& p, const Vec7<double>& q,
-                                           const Vec7<double>& qd, const Mat7<double>& Minv,
-                                           const Vec7<double>& b, double dt_s, Mat7<double>& A,
-                                           Vec7<double>& lbA, Vec7<double>& ubA,
-                                           Vec7<double>& tau_lb, Vec7<double>& tau_ub) {
-  if (!(dt_s > 0.0) || !q.allFinite() || !qd.allFinite() || !Minv.allFinite() || !b.allFinite())
+struct JointLimitRows {
+  Mat7<double> A = Mat7<double>::Identity();
+  Vec7<double> lbA = Vec7<double>::Zero(), ubA = Vec7<double>::Zero();
+  Vec7<double> tau_lb = Vec7<double>::Zero(), tau_ub = Vec7<double>::Zero();
+};
+
+[[nodiscard]] inline Status jointLimitRows(const JointLimitParams& p, const TickDynamics& dyn,
+                                           JointLimitRows& rows) {
+  const double dt_s = dyn.dt_s;
+  if (!(dt_s > 0.0) || !dyn.q_rad.allFinite() || !dyn.qd_rad_s.allFinite() ||
+      !dyn.Minv.allFinite() || !dyn.b.allFinite())
     return Status::kNonFiniteInput;
   Vec7<double> lo, hi;
-  jointAccelerationBounds(p, q, qd, dt_s, lo, hi);
-  const Vec7<double> minv_b = Minv * b;
-  A = Minv;
-  lbA = lo + minv_b;
-  ubA = hi + minv_b;
-  tau_lb = -p.tau_max_Nm;
-  tau_ub = p.tau_max_Nm;
+  jointAccelerationBounds(p, dyn.q_rad, dyn.qd_rad_s, dt_s, lo, hi);
+  const Vec7<double> minv_b = dyn.Minv * dyn.b;
+  rows.A = dyn.Minv;
+  rows.lbA = lo + minv_b;
+  rows.ubA = hi + minv_b;
+  rows.tau_lb = -p.tau_max_Nm;
+  rows.tau_ub = p.tau_max_Nm;
   return Status::kOk;
 }
 

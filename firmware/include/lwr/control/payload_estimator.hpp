@@ -1,8 +1,8 @@
-// Online estimate of an unknown payload mass at the tool (issue 7, model error "payload
-// 0-3 kg unknown to the controller"; docs/controller.md "Payload estimation").
+// Online estimate of an unknown payload mass at the tool (model error "payload 0-3 kg
+// unknown to the controller"; docs/controller.md "Payload estimation").
 //
 // Model. A point mass m rigidly attached to link_7 at p (com_m, link_7 frame) adds to the
-// rigid-body dynamics of the nominal arm (DESIGN eq. 13: M qdd + b = tau)
+// rigid-body dynamics of the nominal arm (eq. 13: M qdd + b = tau)
 //   M' = M + m J_p^T J_p,   b' = b + m J_p^T (Jdot_p qd - g_vec),
 // J_p the 3x7 linear Jacobian of p, g_vec the gravity vector (0, 0, -9.81) m/s^2. Hence the
 // residual of the NOMINAL model over one tick is linear in m:
@@ -64,39 +64,52 @@ struct PayloadEstimatorState {
 
 inline void resetPayloadEstimator(PayloadEstimatorState& s) { s = PayloadEstimatorState{}; }
 
-// The payload point's terms at the current model state (updateModel done on data):
-// J_p (3x7, base frame) and Jdot_p qd (m/s^2) of com_m on link_7.
+// The payload point's terms at the current model state: J_p (3x7, base frame) and
+// Jdot_p qd (m/s^2) of com_m on link_7.
+struct PayloadPoint {
+  Mat3x7<double> J_p = Mat3x7<double>::Zero();
+  Vec3<double> jdot_qd_m_s2 = Vec3<double>::Zero();
+};
+
+// Needs updateModel on data.
 [[nodiscard]] inline Status payloadPointTerms(const Model<double>& model, const Data<double>& data,
                                               const Vec3<double>& com_m, const Vec7<double>& qd,
-                                              Mat3x7<double>& J_p, Vec3<double>& jdot_qd_p) {
+                                              PayloadPoint& point) {
   Mat6x7<double> J6;
   Vec6<double> jd6;
   Status st = pointJacobian(model, data, kDof, com_m, J6);
   if (!ok(st)) return st;
   st = pointJdotQdot(model, data, kDof, com_m, qd, jd6);
   if (!ok(st)) return st;
-  J_p = J6.topRows<3>();
-  jdot_qd_p = jd6.head<3>();
+  point.J_p = J6.topRows<3>();
+  point.jdot_qd_m_s2 = jd6.head<3>();
   return Status::kOk;
 }
 
-// Residual and regressor of one tick (see the header comment): nominal M, b at tick k,
-// the previous command tau_prev applied over [k-1, k] of length dt_s.
-[[nodiscard]] inline Status payloadResidual(const Mat7<double>& M, const Vec7<double>& b,
-                                            const Mat3x7<double>& J_p,
-                                            const Vec3<double>& jdot_qd_p,
-                                            const Vec3<double>& gravity_m_s2,
-                                            const Vec7<double>& qd, const Vec7<double>& qd_prev,
-                                            const Vec7<double>& tau_prev, double dt_s,
-                                            Vec7<double>& r, Vec7<double>& y) {
-  if (!(std::isfinite(dt_s) && dt_s > 0.0)) return Status::kInvalidArgument;
-  if (!M.allFinite() || !b.allFinite() || !J_p.allFinite() || !jdot_qd_p.allFinite() ||
-      !gravity_m_s2.allFinite() || !qd.allFinite() || !qd_prev.allFinite() || !tau_prev.allFinite())
+// One tick of the NOMINAL model (M, b at tick k) and the previous command tau_prev applied
+// over [k-1, k] of length dt_s, from qd_prev to qd.
+struct PayloadSample {
+  const Mat7<double>& M;
+  const Vec7<double>& b;
+  const Vec7<double>& qd;
+  const Vec7<double>& qd_prev;
+  const Vec7<double>& tau_prev;
+  double dt_s;
+};
+
+// Residual r and regressor y of one tick (see the header comment).
+[[nodiscard]] inline Status payloadResidual(const PayloadSample& s, const PayloadPoint& point,
+                                            const Vec3<double>& gravity_m_s2, Vec7<double>& r,
+                                            Vec7<double>& y) {
+  if (!(std::isfinite(s.dt_s) && s.dt_s > 0.0)) return Status::kInvalidArgument;
+  if (!s.M.allFinite() || !s.b.allFinite() || !point.J_p.allFinite() ||
+      !point.jdot_qd_m_s2.allFinite() || !gravity_m_s2.allFinite() || !s.qd.allFinite() ||
+      !s.qd_prev.allFinite() || !s.tau_prev.allFinite())
     return Status::kNonFiniteInput;
-  const Vec7<double> qdd = (qd - qd_prev) / dt_s;
-  const Vec3<double> a_p = J_p * qdd + jdot_qd_p;
-  const Vec7<double> rr = tau_prev - M * qdd - b;
-  const Vec7<double> yy = J_p.transpose() * (a_p - gravity_m_s2);
+  const Vec7<double> qdd = (s.qd - s.qd_prev) / s.dt_s;
+  const Vec3<double> a_p = point.J_p * qdd + point.jdot_qd_m_s2;
+  const Vec7<double> rr = s.tau_prev - s.M * qdd - s.b;
+  const Vec7<double> yy = point.J_p.transpose() * (a_p - gravity_m_s2);
   if (!rr.allFinite() || !yy.allFinite()) return Status::kNonFiniteInput;
   r = rr;
   y = yy;
@@ -141,12 +154,13 @@ inline void resetPayloadEstimator(PayloadEstimatorState& s) { s = PayloadEstimat
 // The estimated payload added to the nominal model at this tick (gravity, bias and
 // inertia of the point mass, see the header comment): g += m J_p^T (-g_vec),
 // b += m J_p^T (Jdot_p qd - g_vec), M += m J_p^T J_p (if add_inertia).
-inline void addPayloadToModel(double m_kg, const Mat3x7<double>& J_p, const Vec3<double>& jdot_qd_p,
+inline void addPayloadToModel(double m_kg, const PayloadPoint& point,
                               const Vec3<double>& gravity_m_s2, bool add_inertia,
                               Data<double>& data) {
   if (!(m_kg > 0.0)) return;
+  const Mat3x7<double>& J_p = point.J_p;
   data.g += m_kg * (J_p.transpose() * (-gravity_m_s2));
-  data.b += m_kg * (J_p.transpose() * (jdot_qd_p - gravity_m_s2));
+  data.b += m_kg * (J_p.transpose() * (point.jdot_qd_m_s2 - gravity_m_s2));
   if (add_inertia) data.M += m_kg * (J_p.transpose() * J_p);
 }
 

@@ -1,4 +1,4 @@
-// Cartesian acceleration task (DESIGN section 1, paper eq. 10, 11, 16).
+// Cartesian acceleration task (paper eq. 10, 11, 16; docs/method.md).
 //
 //   xdd_c = xdd* + K_d (xd* - xd) + K_p e(X*, X)                          (eq. 11)
 //   g(tau) = xdd_c - (J M^-1 (tau - b) + Jdot qd)                          (eq. 10)
@@ -18,6 +18,7 @@
 
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
+#include "lwr/control/tick_dynamics.hpp"
 #include "lwr/control/trajectory.hpp"
 
 namespace lwr::control {
@@ -47,31 +48,34 @@ inline Vec6<double> poseError(const Pose<double>& desired, const Pose<double>& a
   return xdd_c.allFinite() ? Status::kOk : Status::kNonFiniteInput;
 }
 
+// Weights of eq. 16: diagonals of Qt (6) and Qr (7), and eps.
+struct TaskWeights {
+  Vec6<double> Qt = Vec6<double>::Ones();
+  double epsilon = 1e-3;
+  Vec7<double> Qr = Vec7<double>::Ones();
+};
+
 // eq. 16 written as the QP objective 1/2 tau^T H tau + f^T tau (+ const) over tau (7):
 // with A = J M^-1 and r = xdd_c + A b - Jdot qd, g = r - A tau, so
 //   H = 2 (A^T Qt A + eps Qr),   f = -2 (A^T Qt r + eps Qr tau_ref).
-// Qt (6) and Qr (7) are the diagonals of the weight matrices.
-[[nodiscard]] inline Status taskCost(const Mat6x7<double>& J, const Mat7<double>& Minv,
-                                     const Vec7<double>& b, const Vec6<double>& Jdot_qd,
-                                     const Vec6<double>& xdd_c, const Vec6<double>& Qt, double eps,
-                                     const Vec7<double>& Qr, const Vec7<double>& tau_ref,
+[[nodiscard]] inline Status taskCost(const TickDynamics& dyn, const TaskWeights& w,
+                                     const Vec6<double>& xdd_c, const Vec7<double>& tau_ref,
                                      Mat7<double>& H, Vec7<double>& f) {
-  const Mat6x7<double> A = J * Minv;
-  const Vec6<double> r = xdd_c + A * b - Jdot_qd;
-  const Mat6x7<double> QA = Qt.asDiagonal() * A;
+  const Mat6x7<double> A = dyn.J_ee * dyn.Minv;
+  const Vec6<double> r = xdd_c + A * dyn.b - dyn.Jdot_qd_ee;
+  const Mat6x7<double> QA = w.Qt.asDiagonal() * A;
   H.noalias() = 2.0 * (A.transpose() * QA);
-  H.diagonal() += 2.0 * eps * Qr;
+  H.diagonal() += 2.0 * w.epsilon * w.Qr;
   H = 0.5 * (H + H.transpose()).eval();  // exact symmetry for the solver
   f.noalias() = -2.0 * (QA.transpose() * r);
-  f -= 2.0 * eps * Qr.cwiseProduct(tau_ref);
+  f -= 2.0 * w.epsilon * w.Qr.cwiseProduct(tau_ref);
   return (H.allFinite() && f.allFinite()) ? Status::kOk : Status::kNonFiniteInput;
 }
 
 // The task residual g(tau) itself (for tests and logs).
-inline Vec6<double> taskResidual(const Mat6x7<double>& J, const Mat7<double>& Minv,
-                                 const Vec7<double>& b, const Vec6<double>& Jdot_qd,
-                                 const Vec6<double>& xdd_c, const Vec7<double>& tau) {
-  return xdd_c - (J * (Minv * (tau - b)) + Jdot_qd);
+inline Vec6<double> taskResidual(const TickDynamics& dyn, const Vec6<double>& xdd_c,
+                                 const Vec7<double>& tau) {
+  return xdd_c - (dyn.J_ee * (dyn.Minv * (tau - dyn.b)) + dyn.Jdot_qd_ee);
 }
 
 }  // namespace lwr::control

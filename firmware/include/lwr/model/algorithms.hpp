@@ -196,6 +196,85 @@ void gravityFromComposites(const Model<S>& model, Data<S>& data) {
   }
 }
 
+// updateModel, forward pass: the velocity-product RNEA, C(q, q̇) q̇ with q̈ = 0 and no
+// gravity (velocities, bias accelerations and link forces into data; needs
+// kinematicsPass and data.I_link).
+template <typename S>
+void velocityProductForwardPass(Data<S>& data, const Vec7<S>& qd) {
+  Vec3<S> vw = Vec3<S>::Zero(), vo = Vec3<S>::Zero();
+  Vec3<S> aw = Vec3<S>::Zero(), ao = Vec3<S>::Zero();
+  for (int j = 0; j < kDof; ++j) {
+    const Vec3<S> sw = data.axis_w[j] * qd(j);
+    const Vec3<S> so = data.S_lin[j] * qd(j);
+    vw += sw;
+    vo += so;
+    aw += vw.cross(sw);
+    ao += vw.cross(so) + vo.cross(sw);
+    data.v_w[j] = vw;
+    data.v_o[j] = vo;
+    data.a_w[j] = aw;
+    data.a_o[j] = ao;
+    Vec3<S> hn, hf, an, af;
+    inertiaTimesMotion(data.I_link[j], vw, vo, hn, hf);
+    inertiaTimesMotion(data.I_link[j], aw, ao, an, af);
+    data.f_n[j] = an + vw.cross(hn) + vo.cross(hf);
+    data.f_f[j] = af + vw.cross(hf);
+  }
+}
+
+// updateModel, backward sweep: composites (CRBA), C q̇ and g together; b = C q̇ + g.
+template <typename S>
+void compositeBackwardSweep(const Model<S>& model, Data<S>& data) {
+  const Vec3<S> a_g = -model.gravity_m_s2;
+  Vec3<S> Fn = Vec3<S>::Zero(), Ff = Vec3<S>::Zero();
+  for (int j = kDof - 1; j >= 0; --j) {
+    data.Ic[j] = data.I_link[j];
+    if (j + 1 < kDof) {
+      data.Ic[j].m += data.Ic[j + 1].m;
+      data.Ic[j].h += data.Ic[j + 1].h;
+      data.Ic[j].I += data.Ic[j + 1].I;
+    }
+    Fn += data.f_n[j];
+    Ff += data.f_f[j];
+    const Vec3<S>& z = data.axis_w[j];
+    const Vec3<S>& zo = data.S_lin[j];
+    const SpatialInertia<S>& Ic = data.Ic[j];
+    const S gj = z.dot(Ic.h.cross(a_g)) + zo.dot(Ic.m * a_g);
+    data.g(j) = gj;
+    data.b(j) = z.dot(Fn) + zo.dot(Ff) + gj;
+    Vec3<S> n, f;
+    inertiaTimesMotion(Ic, z, zo, n, f);
+    for (int i = 0; i <= j; ++i) {
+      const S v = data.axis_w[i].dot(n) + data.S_lin[i].dot(f);
+      data.M(i, j) = v;
+      data.M(j, i) = v;
+    }
+  }
+}
+
+// updateModel, end-effector Jacobian and bias acceleration (spatial -> classical at the
+// tool point: p̈ = a_o + ẇ x p + w x (v_o + w x p), RBDA ch. 2 spatial vs classical
+// acceleration, q̈ = 0).
+template <typename S>
+void endEffectorTerms(const Model<S>& model, Data<S>& data) {
+  const int eb = model.ee_body;
+  const Vec3<S>& p = data.ee_pose.p;
+  data.J_ee.setZero();
+  for (int j = 0; j < eb; ++j) {
+    const Vec3<S>& z = data.axis_w[j];
+    data.J_ee.template block<3, 1>(0, j) = z.cross(p - data.body_pose[j + 1].p);
+    data.J_ee.template block<3, 1>(3, j) = z;
+  }
+  if (eb > 0) {
+    const Vec3<S>& w = data.v_w[eb - 1];
+    const Vec3<S> vp = data.v_o[eb - 1] + w.cross(p);
+    data.Jdot_qd_ee.template head<3>() = data.a_o[eb - 1] + data.a_w[eb - 1].cross(p) + w.cross(vp);
+    data.Jdot_qd_ee.template tail<3>() = data.a_w[eb - 1];
+  } else {
+    data.Jdot_qd_ee.setZero();
+  }
+}
+
 }  // namespace detail
 
 // ---------------------------------------------------------------------------------------
@@ -343,7 +422,7 @@ template <typename S>
 }
 
 // out = M^{-1} rhs by forward/back substitution on L (L y = rhs, L^T out = y); e.g. the
-// predicted q̈ = M^{-1}(tau - b) of DESIGN eq. 13.
+// predicted q̈ = M^{-1}(tau - b) of eq. 13.
 // Precondition: data.cholesky_ok; otherwise out is set to zero (never garbage).
 template <typename S>
 void solveMassMatrix(const Data<S>& data, const NoDeduce<Vec7<S>>& rhs, NoDeduce<Vec7<S>>& out) {
@@ -365,7 +444,7 @@ void solveMassMatrix(const Data<S>& data, const NoDeduce<Vec7<S>>& rhs, NoDeduce
   }
 }
 
-// Equivalent mass along J_c (DESIGN eq. 2): m_eq = 1 / (J_c M^{-1} J_c^T), computed as
+// Equivalent mass along J_c (eq. 2): m_eq = 1 / (J_c M^{-1} J_c^T), computed as
 // 1 / |L^{-1} J_c^T|^2 (one forward substitution, always >= 0 by construction).
 // Errors (m_eq unchanged): kNotPositiveDefinite if L is not valid, kNonFiniteInput if
 // J_c is not finite, kOutOfRange if J_c M^{-1} J_c^T is zero or so small that m_eq
@@ -409,76 +488,10 @@ template <typename S>
 
   // Link inertias about the world origin, shared by the RNEA and the CRBA composites
   // (kept in Data, not on the stack: small-RAM targets).
-  SpatialInertia<S>* Ilink = data.I_link;
-  for (int j = 0; j < kDof; ++j) detail::linkInertiaWorld(model, data, j, Ilink[j]);
-
-  // Velocity-product RNEA: C(q, q̇) q̇ with q̈ = 0 and no gravity.
-  Vec3<S> vw = Vec3<S>::Zero(), vo = Vec3<S>::Zero();
-  Vec3<S> aw = Vec3<S>::Zero(), ao = Vec3<S>::Zero();
-  for (int j = 0; j < kDof; ++j) {
-    const Vec3<S> sw = data.axis_w[j] * qd(j);
-    const Vec3<S> so = data.S_lin[j] * qd(j);
-    vw += sw;
-    vo += so;
-    aw += vw.cross(sw);
-    ao += vw.cross(so) + vo.cross(sw);
-    data.v_w[j] = vw;
-    data.v_o[j] = vo;
-    data.a_w[j] = aw;
-    data.a_o[j] = ao;
-    Vec3<S> hn, hf, an, af;
-    detail::inertiaTimesMotion(Ilink[j], vw, vo, hn, hf);
-    detail::inertiaTimesMotion(Ilink[j], aw, ao, an, af);
-    data.f_n[j] = an + vw.cross(hn) + vo.cross(hf);
-    data.f_f[j] = af + vw.cross(hf);
-  }
-
-  // Backward sweep: composites (CRBA), C q̇ and g together.
-  const Vec3<S> a_g = -model.gravity_m_s2;
-  Vec3<S> Fn = Vec3<S>::Zero(), Ff = Vec3<S>::Zero();
-  for (int j = kDof - 1; j >= 0; --j) {
-    data.Ic[j] = Ilink[j];
-    if (j + 1 < kDof) {
-      data.Ic[j].m += data.Ic[j + 1].m;
-      data.Ic[j].h += data.Ic[j + 1].h;
-      data.Ic[j].I += data.Ic[j + 1].I;
-    }
-    Fn += data.f_n[j];
-    Ff += data.f_f[j];
-    const Vec3<S>& z = data.axis_w[j];
-    const Vec3<S>& zo = data.S_lin[j];
-    const SpatialInertia<S>& Ic = data.Ic[j];
-    const S gj = z.dot(Ic.h.cross(a_g)) + zo.dot(Ic.m * a_g);
-    data.g(j) = gj;
-    data.b(j) = z.dot(Fn) + zo.dot(Ff) + gj;
-    Vec3<S> n, f;
-    detail::inertiaTimesMotion(Ic, z, zo, n, f);
-    for (int i = 0; i <= j; ++i) {
-      const S v = data.axis_w[i].dot(n) + data.S_lin[i].dot(f);
-      data.M(i, j) = v;
-      data.M(j, i) = v;
-    }
-  }
-
-  // End-effector Jacobian and bias acceleration (spatial -> classical at the tool point:
-  // p̈ = a_o + ẇ x p + w x (v_o + w x p), RBDA ch. 2 spatial vs classical acceleration, q̈ = 0).
-  const int eb = model.ee_body;
-  const Vec3<S>& p = data.ee_pose.p;
-  data.J_ee.setZero();
-  for (int j = 0; j < eb; ++j) {
-    const Vec3<S>& z = data.axis_w[j];
-    data.J_ee.template block<3, 1>(0, j) = z.cross(p - data.body_pose[j + 1].p);
-    data.J_ee.template block<3, 1>(3, j) = z;
-  }
-  if (eb > 0) {
-    const Vec3<S>& w = data.v_w[eb - 1];
-    const Vec3<S> vp = data.v_o[eb - 1] + w.cross(p);
-    data.Jdot_qd_ee.template head<3>() = data.a_o[eb - 1] + data.a_w[eb - 1].cross(p) + w.cross(vp);
-    data.Jdot_qd_ee.template tail<3>() = data.a_w[eb - 1];
-  } else {
-    data.Jdot_qd_ee.setZero();
-  }
-
+  for (int j = 0; j < kDof; ++j) detail::linkInertiaWorld(model, data, j, data.I_link[j]);
+  detail::velocityProductForwardPass(data, qd);
+  detail::compositeBackwardSweep(model, data);
+  detail::endEffectorTerms(model, data);
   return choleskyFactor(data);
 }
 

@@ -1,0 +1,33 @@
+// Damped braking, the fallback torque of every tick that cannot track (docs/controller.md
+// "Safe behaviours"): tau = g - s kappa M qd with the largest s in [0, 1] such that tau is
+// within the torque limits (if g alone is outside, it is clipped). With exact gravity
+// compensation d/dt(1/2 qd^T M qd) = -s kappa qd^T M qd <= 0: it only removes kinetic
+// energy, so it never increases S (eq. 8) towards any obstacle.
+#pragma once
+
+#include <cmath>
+
+#include "lwr/common/types.hpp"
+
+namespace lwr::control {
+
+inline Vec7<double> dampedBrakingTorque(const Vec7<double>& g, const Mat7<double>& M,
+                                        const Vec7<double>& qd, const Vec7<double>& tau_max_Nm,
+                                        double damping_1_s) {
+  Vec7<double> gc = g;
+  if (!gc.allFinite()) gc.setZero();
+  gc = gc.cwiseMax(-tau_max_Nm).cwiseMin(tau_max_Nm);
+  Vec7<double> damp = Vec7<double>::Zero();
+  if (qd.allFinite() && M.allFinite()) damp = -damping_1_s * (M * qd);
+  if (!damp.allFinite()) damp.setZero();
+  double s = 1.0;
+  for (int i = 0; i < kDof; ++i) {
+    const double room = damp(i) > 0.0 ? tau_max_Nm(i) - gc(i) : tau_max_Nm(i) + gc(i);
+    const double mag = std::fabs(damp(i));
+    if (mag > room && mag > 0.0) s = std::fmin(s, room / mag);
+  }
+  if (!(s >= 0.0)) s = 0.0;
+  return gc + s * damp;
+}
+
+}  // namespace lwr::control

@@ -1,0 +1,75 @@
+// Validation of a ControllerConfig (controller_config.hpp), grouped by what the values
+// parameterise.
+#include "lwr/control/controller_config.hpp"
+
+#include <cmath>
+
+namespace lwr::control {
+
+namespace {
+
+bool finite(double x) { return std::isfinite(x); }
+bool nonNegative(double x) { return finite(x) && x >= 0.0; }
+// x in [0, upper)
+bool inRange(double x, double upper) { return nonNegative(x) && x < upper; }
+
+bool validTask(const ControllerConfig& c) {
+  if (!c.gains.kp.allFinite() || !c.gains.kd.allFinite() || (c.gains.kp.array() < 0.0).any() ||
+      (c.gains.kd.array() < 0.0).any())
+    return false;
+  if (!c.Qt.allFinite() || (c.Qt.array() < 0.0).any()) return false;
+  if (!c.Qr.allFinite() || !(c.Qr.array() > 0.0).all()) return false;
+  if (!(finite(c.epsilon) && c.epsilon > 0.0)) return false;
+  if (!nonNegative(c.null_damping_1_s)) return false;
+  return !c.time_scaling.enabled || valid(c.time_scaling);
+}
+
+bool validLimits(const JointLimitParams& l) {
+  if (!l.q_min_rad.allFinite() || !l.q_max_rad.allFinite() || !l.qd_max_rad_s.allFinite() ||
+      !l.tau_max_Nm.allFinite() || !l.brake_decel_rad_s2.allFinite())
+    return false;
+  if (!(l.q_max_rad.array() > l.q_min_rad.array()).all()) return false;
+  if (!(l.qd_max_rad_s.array() > 0.0).all() || !(l.tau_max_Nm.array() > 0.0).all() ||
+      !(l.brake_decel_rad_s2.array() > 0.0).all())
+    return false;
+  return nonNegative(l.return_gain_1_s);
+}
+
+bool validSafety(const ControllerConfig& c) {
+  if (!inRange(c.limit_margin, 0.5)) return false;
+  if (!valid(c.energy)) return false;
+  if (!c.ee_capsule_a_m.allFinite() || !c.ee_capsule_b_m.allFinite()) return false;
+  if (!nonNegative(c.ee_radius_m)) return false;
+  if (!(nonNegative(c.brake_damping_1_s) && c.brake_damping_1_s * c.dt_s < 1.0)) return false;
+  if (!nonNegative(c.q_tolerance_rad)) return false;
+  if (!(finite(c.qd_plausible_factor) && c.qd_plausible_factor >= 1.0)) return false;
+  if (!nonNegative(c.joint_state_timeout_s)) return false;
+  if (!nonNegative(c.payload_max_kg)) return false;
+  return !c.payload_estimator.enabled || valid(c.payload_estimator);
+}
+
+bool validObstacle(const ControllerConfig& c) {
+  if (!nonNegative(c.max_obstacle_speed_m_s)) return false;
+  if (!nonNegative(c.obstacle_timeout_s)) return false;
+  if (!nonNegative(c.obstacle_distance_margin_m)) return false;
+  if (!(finite(c.max_plausible_obstacle_speed_m_s) && c.max_plausible_obstacle_speed_m_s > 0.0))
+    return false;
+  if (!inRange(c.obstacle_position_sigma_m, 1.0)) return false;
+  if (!inRange(c.obstacle_velocity_sigma_m_s, 10.0)) return false;
+  return inRange(c.obstacle_filter_time_constant_s, 10.0);
+}
+
+bool validCommandChecks(const ControllerConfig& c) {
+  if (!nonNegative(c.max_torque_rate_Nm_s)) return false;
+  return finite(c.accept_tolerance) && c.accept_tolerance > 0.0 && c.accept_tolerance < 1.0;
+}
+
+}  // namespace
+
+bool valid(const ControllerConfig& c) {
+  if (!(c.dt_s > 0.0 && c.dt_s < 1.0)) return false;
+  return validTask(c) && validLimits(c.limits) && validSafety(c) && validObstacle(c) &&
+         validCommandChecks(c);
+}
+
+}  // namespace lwr::control

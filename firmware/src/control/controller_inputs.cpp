@@ -1,0 +1,156 @@
+// The controller's input and model stages (controller.hpp): clock, joint state, the
+// hold-last-valid fallbacks, the model update with the payload terms and the per-tick
+// dynamics snapshot.
+#include <cmath>
+
+#include "lwr/control/braking.hpp"
+#include "lwr/control/controller.hpp"
+
+namespace lwr::control {
+
+// A clock that does not advance (or is not finite) is replaced by a synthetic one, so that
+// staleness keeps counting.
+double Controller::readClock(double now_s, std::uint32_t& faults) {
+  History& h = history_;
+  if (!std::isfinite(now_s) || (h.have_time && !(now_s > h.last_now_s))) {
+    faults |= kTimestampNotAdvancing;
+    now_s = h.have_time ? h.last_now_s + cfg_.dt_s : 0.0;
+  }
+  if (!h.have_time) h.start_s = now_s;
+  h.have_time = true;
+  h.last_now_s = now_s;
+  return now_s;
+}
+
+JointReading Controller::readJointState(const hal::JointStateMsg& js) {
+  JointReading r;
+  const JointLimitParams& lim = cfg_.limits;
+  if (!js.valid) {
+    r.faults = kJointStateInvalid;
+    r.usable = false;
+  } else if (!std::isfinite(js.stamp_s) || !js.q_rad.allFinite() || !js.qd_rad_s.allFinite()) {
+    r.faults = kJointStateNonFinite;
+    r.usable = false;
+  } else if (history_.have_joint_stamp && !(js.stamp_s > history_.last_joint_stamp_s)) {
+    r.faults = kTimestampNotAdvancing;
+    r.usable = false;
+  } else {
+    const Vec7<double> q_tol = Vec7<double>::Constant(cfg_.q_tolerance_rad);
+    r.out_of_range =
+        (js.q_rad.array() < (lim.q_min_rad - q_tol).array()).any() ||
+        (js.q_rad.array() > (lim.q_max_rad + q_tol).array()).any() ||
+        (js.qd_rad_s.cwiseAbs().array() > (cfg_.qd_plausible_factor * lim.qd_max_rad_s).array())
+            .any();
+    if (r.out_of_range) r.faults = kJointStateOutOfRange;
+  }
+  if (r.usable) {
+    history_.last_joint_stamp_s = js.stamp_s;
+    history_.have_joint_stamp = true;
+  }
+  return r;
+}
+
+// No usable sample: brake with the last valid model (damping only while the last velocity
+// is recent, then gravity compensation only: stale damping could push).
+Command Controller::holdLastValid(std::uint32_t faults, double now_s) const {
+  const History& h = history_;
+  Command c;
+  c.mode = Mode::kHoldLastValid;
+  if (!h.have_valid_state) {
+    c.faults = faults | kJointStateTimeout;
+    return c;
+  }
+  if (now_s - h.last_valid_s <= cfg_.joint_state_timeout_s) {
+    c.tau_Nm = dampedBrakingTorque(h.last_g, h.last_M, h.last_qd, cfg_.limits.tau_max_Nm,
+                                   cfg_.brake_damping_1_s);
+    c.faults = faults;
+  } else {
+    c.tau_Nm = h.last_g;
+    c.faults = faults | kJointStateTimeout;
+  }
+  return c;
+}
+
+// The model of this tick is unusable (update, payload terms or Cholesky failed): brake
+// with the last valid model, as for an unusable joint sample.
+Command Controller::holdAfterModelFailure(std::uint32_t faults) const {
+  const History& h = history_;
+  Command c;
+  c.mode = Mode::kHoldLastValid;
+  c.faults = faults | kModelFailure;
+  if (h.have_valid_state)
+    c.tau_Nm = dampedBrakingTorque(h.last_g, h.last_M, h.last_qd, cfg_.limits.tau_max_Nm,
+                                   cfg_.brake_damping_1_s);
+  return c;
+}
+
+bool Controller::updateDynamics(const hal::JointStateMsg& js, bool out_of_range,
+                                PayloadTrace& trace) {
+  if (!ok(updateModel(model_, data_, js.q_rad, js.qd_rad_s)) || !data_.cholesky_ok) return false;
+  payload_.mass_in_M_kg = 0.0;
+  if (!cfg_.payload_estimator.enabled) return true;
+  return updatePayload(js, out_of_range, trace);
+}
+
+// Payload estimation (payload_estimator.hpp): learn from the residual of the NOMINAL model
+// over the last tick, then add m_hat to g, b (and M) so that gravity compensation
+// (tau_ref, braking), the task cost and every one-step prediction (eq. 13, 14) see it.
+bool Controller::updatePayload(const hal::JointStateMsg& js, bool out_of_range,
+                               PayloadTrace& trace) {
+  const PayloadEstimatorParams& pe = cfg_.payload_estimator;
+  const History& h = history_;
+  PayloadPoint point;
+  if (!ok(payloadPointTerms(model_, data_, pe.com_m, js.qd_rad_s, point))) return false;
+  // One tick exactly between the two samples (a missed or rejected tick: no sample).
+  const double dt_meas = js.stamp_s - h.last_valid_stamp_s;
+  const double dt = cfg_.dt_s;
+  bool sampled_ok = false;
+  if (h.have_valid_state && h.have_last_tau && dt_meas > 0.5 * dt && dt_meas < 1.5 * dt) {
+    Vec7<double> r, y;
+    const PayloadSample sample{data_.M, data_.b, js.qd_rad_s, h.last_qd, h.last_tau, dt_meas};
+    const bool freeze = payload_.freeze_next || out_of_range;
+    if (ok(payloadResidual(sample, point, model_.gravity_m_s2, r, y)) &&
+        ok(updatePayloadEstimate(pe, cfg_.payload_max_kg, dt_meas, r, y, freeze,
+                                 payload_.estimator)))
+      sampled_ok = !payload_.estimator.frozen;
+  }
+  const double m_hat = payload_.estimator.m_hat_kg;
+  trace.frozen = !sampled_ok;
+  trace.estimate_kg = m_hat;
+  addPayloadToModel(m_hat, point, model_.gravity_m_s2, pe.add_inertia, data_);
+  if (!pe.add_inertia) return true;
+  payload_.mass_in_M_kg = m_hat;
+  return ok(choleskyFactor(data_));
+}
+
+// The sample and its model are valid: keep them for the fallbacks of later ticks, and
+// form M^-1 from the factor.
+void Controller::keepValidState(const hal::JointStateMsg& js, double now_s, TickTrace& trace) {
+  History& h = history_;
+  h.have_valid_state = true;
+  h.last_valid_s = now_s;
+  h.last_valid_stamp_s = js.stamp_s;
+  h.last_qd = js.qd_rad_s;
+  h.last_g = data_.g;
+  h.last_M = data_.M;
+  // L^{-1} column by column: Eigen's matrix right-hand-side triangular solve has a heap
+  // fallback on newlib, the vector one has none (docs/targets.md).
+  Mat7<double>& Linv = mass_inverse_.Linv;
+  Linv.setIdentity();
+  for (int j = 0; j < kDof; ++j) {
+    Vec7<double> col = Linv.col(j);
+    data_.L.triangularView<Eigen::Lower>().solveInPlace(col);
+    Linv.col(j) = col;
+  }
+  mass_inverse_.Minv.noalias() = Linv.transpose() * Linv;
+  trace.arm_kinetic_energy_J = 0.5 * js.qd_rad_s.dot(data_.M * js.qd_rad_s);
+  trace.ee_pose = data_.ee_pose;
+}
+
+TickDynamics Controller::dynamics(const hal::JointStateMsg& js) const {
+  return TickDynamics{js.q_rad,           js.qd_rad_s,      data_.M,   data_.L,
+                      mass_inverse_.Minv, data_.b,          data_.g,   data_.ee_pose,
+                      data_.J_ee,         data_.Jdot_qd_ee, cfg_.dt_s, payload_.mass_in_M_kg};
+}
+
+}  // namespace lwr::control
