@@ -30,10 +30,11 @@
 // controller then falls back to damped braking, which only removes energy).
 #pragma once
 
-#include <Eigen/Cholesky>
+#include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
 
+#include "lwr/common/cholesky.hpp"
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
 
@@ -154,18 +155,14 @@ template <int CD>
   static_assert(CD >= 3, "point cone needs 3 rows");
   const Mat3x7<double> JMinv = J_v * Minv;
   const Mat3<double> G = JMinv * J_v.transpose();
-  const Eigen::LLT<Mat3<double>> llt(0.5 * (G + G.transpose()));
-  if (llt.info() != Eigen::Success) return Status::kNotPositiveDefinite;
+  Mat3<double> L3;
+  if (!choleskyLower<double, 3>(Mat3<double>(0.5 * (G + G.transpose())), 0.0, L3))
+    return Status::kNotPositiveDefinite;
   Mat3x7<double> F3 = dt_s * JMinv;
   // w+ = J_v qd + dt (J_v M^-1 (tau - b) + Jdot_v qd) - pdot_O (eq. 14 for the 3-D point).
   Vec3<double> g3 = J_v * qd - dt_s * (JMinv * b) + dt_s * jdot_qd_m_s2 - obstacle_velocity_m_s;
-  // Column by column (vector right-hand sides): no heap fallback on newlib (docs/targets.md).
-  for (int j = 0; j < kDof; ++j) {
-    Vec3<double> col = F3.col(j);
-    llt.matrixL().solveInPlace(col);
-    F3.col(j) = col;
-  }
-  llt.matrixL().solveInPlace(g3);
+  solveLowerInPlace(L3, F3);  // F3 := L3^{-1} F3, g3 := L3^{-1} g3 (whitened, eq. 14)
+  solveLowerInPlace(L3, g3);
   cone.F.setZero();
   cone.g.setZero();
   cone.F.template topRows<3>() = F3;

@@ -21,6 +21,7 @@
 
 #include <cmath>
 
+#include "lwr/common/cholesky.hpp"
 #include "lwr/model/model.hpp"
 
 namespace lwr {
@@ -320,24 +321,10 @@ template <typename S>
 // triangle reaches some pivot, so it is caught too.
 template <typename S>
 [[nodiscard]] Status choleskyFactor(Data<S>& data) {
-  Mat7<S> L = Mat7<S>::Zero();
-  for (int j = 0; j < kDof; ++j) {
-    S d = data.M(j, j);
-    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
-    if (!(d > S(0)) || !std::isfinite(d)) {
-      data.cholesky_ok = false;
-      return Status::kNotPositiveDefinite;
-    }
-    const S ljj = std::sqrt(d);
-    L(j, j) = ljj;
-    const S inv = S(1) / ljj;
-    for (int i = j + 1; i < kDof; ++i) {
-      S v = data.M(i, j);
-      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
-      L(i, j) = v * inv;
-    }
+  if (!choleskyLower<S, kDof>(data.M, S(0), data.L)) {
+    data.cholesky_ok = false;
+    return Status::kNotPositiveDefinite;
   }
-  data.L = L;
   data.cholesky_ok = true;
   return Status::kOk;
 }
