@@ -10,6 +10,13 @@ endif()
 lwr_add_gtest(NAME qp_unit SOURCES test_qp_unit.cpp LIBS lwr_firmware_headers LABELS qp)
 target_include_directories(qp_unit PRIVATE ${_qp_inc})
 target_compile_options(qp_unit PRIVATE -Wpedantic -Werror)
+# Module tests: each solver module reached directly (factorisation, working set and core,
+# cone linearisation and multiplier search, result extraction).
+foreach(_qp_module factorization working_set cone_linearisation result)
+  lwr_add_gtest(NAME qp_${_qp_module} SOURCES test_${_qp_module}.cpp LIBS lwr_firmware_headers
+                LABELS qp)
+  target_compile_options(qp_${_qp_module} PRIVATE -Wpedantic -Werror)
+endforeach()
 
 if(LWR_PLATFORM STREQUAL "host")
   # Oracle test: generator (C++, LWR4 model) -> cvxopt (python) -> compare (gtest).

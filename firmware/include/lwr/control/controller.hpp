@@ -24,7 +24,7 @@
 #include "lwr/model/algorithms.hpp"
 #include "lwr/model/model.hpp"
 #include "lwr/qp/problem.hpp"
-#include "lwr/qp/solver.hpp"
+#include "lwr/qp/instantiations.hpp"
 #if __has_include("lwr/qp/text_format.hpp")
 #include "lwr/qp/text_format.hpp"
 #define LWR_CONTROL_HAS_QP_TEXT_FORMAT 1
