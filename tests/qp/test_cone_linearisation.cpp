@@ -9,6 +9,7 @@
 
 #include "lwr/qp/cone_multiplier.hpp"
 #include "lwr/qp/cone_rounds.hpp"
+#include "lwr/qp/solver.hpp"
 
 namespace {
 
@@ -135,6 +136,27 @@ TEST(ConeMultiplier, SmallSolveUsesOnlyTheRowsInPlay) {
   ASSERT_TRUE(d::smallSolve<2>(a2, b2, first));
   EXPECT_NEAR(b2[0], 1.5, 1e-15);
   EXPECT_EQ(b2[1], 0.0);
+}
+
+// The round limit of the multiplier search: a c = 0 cone that needs several evaluations
+// stops after max_multiplier_rounds (plus the certificate test) as kIterationLimit, its
+// point flagged by primal_feasible / max_violation; without the limit it is optimal.
+TEST(ConeMultiplier, RoundLimitEndsAsFlaggedIterationLimit) {
+  P p = coneProblem();
+  p.cones[0].c.setZero();
+  p.f << -4.0, -4.0, -4.0;  // unconstrained optimum far outside the ball of radius d
+  W ws;
+  lwr::qp::Solution<kN, kM, kNC, kCD> sol;
+  lwr::qp::Settings st;
+  st.warm_start = false;
+  ASSERT_EQ(lwr::qp::solve(p, ws, sol, st), lwr::qp::SolveStatus::kOptimal);
+  const int needed = sol.outer_iterations;
+  ASSERT_GE(needed, 3);
+  st.max_multiplier_rounds = 2;
+  EXPECT_EQ(lwr::qp::solve(p, ws, sol, st), lwr::qp::SolveStatus::kIterationLimit);
+  EXPECT_EQ(sol.outer_iterations, 2);
+  EXPECT_EQ(sol.primal_feasible, sol.max_violation <= st.feasibility_tol);
+  EXPECT_TRUE(sol.x.allFinite());
 }
 
 }  // namespace

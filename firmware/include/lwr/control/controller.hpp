@@ -182,7 +182,7 @@ class Controller {
   QpProblem problem_{};
   QpSolution solution_{};
   QpWorkspace workspace_{};
-  qp::Settings settings_{};
+  qp::Settings settings_ = qp::controllerSettings();
   // Retreat QP: own storage, so the tracking QP (lastProblem(), its warm start) is the
   // same whether or not a retreat is computed.
   QpProblem retreat_problem_{};

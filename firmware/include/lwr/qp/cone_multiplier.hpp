@@ -95,16 +95,16 @@ bool smallSolve(double (&a)[NC][NC], double (&b)[NC], const bool (&use)[NC]) {
   return true;
 }
 
-// H_nu = H + sum 2 nu_i F_i^T F_i, f_nu = f + sum 2 nu_i F_i^T g_i.
+// H_nu = H + sum 2 nu_i F_i^T F_i, f_nu = f + sum 2 nu_i F_i^T g_i (F^T F and F^T g from
+// startNuSearch: O(N^2) a round instead of the O(CD N^2) products).
 template <int N, int M, int NC, int CD>
 void buildNuHessian(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws) {
   ws.cone.Hk = 0.5 * (p.H + p.H.transpose());
   ws.cone.fk = p.f;
   for (int i = 0; i < NC; ++i) {
     if (!p.cones[i].enabled || ws.cons.apex[i] || !(ws.cone.nu[i] > 0.0)) continue;
-    const auto& cn = p.cones[i];
-    ws.cone.Hk.noalias() += (2.0 * ws.cone.nu[i]) * (cn.F.transpose() * cn.F);
-    ws.cone.fk.noalias() += (2.0 * ws.cone.nu[i]) * (cn.F.transpose() * cn.g);
+    ws.cone.Hk.noalias() += (2.0 * ws.cone.nu[i]) * ws.cone.FtF[i];
+    ws.cone.fk.noalias() += (2.0 * ws.cone.nu[i]) * ws.cone.Ftg[i];
   }
 }
 
@@ -196,8 +196,12 @@ void startNuSearch(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws, 
     ws.cone.nu[i] = 0.0;
     s.lo[i] = -1.0;
     s.hi[i] = kInf;
+    ws.cone.FtF[i].setZero();
+    ws.cone.Ftg[i].setZero();
     if (!p.cones[i].enabled || ws.cons.apex[i]) continue;
-    s.ftf[i] = (p.cones[i].F.transpose() * p.cones[i].F).cwiseAbs().maxCoeff();
+    ws.cone.FtF[i].noalias() = p.cones[i].F.transpose() * p.cones[i].F;
+    ws.cone.Ftg[i].noalias() = p.cones[i].F.transpose() * p.cones[i].g;
+    s.ftf[i] = ws.cone.FtF[i].cwiseAbs().maxCoeff();
     if (warm && ws.warm.nu[i] > 0.0 && std::isfinite(ws.warm.nu[i])) ws.cone.nu[i] = ws.warm.nu[i];
   }
 }
@@ -449,12 +453,17 @@ bool searchRound(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws,
   return true;
 }
 
-// The multiplier search: at most Workspace::kMaxOuterIterations evaluations of x(nu).
+// The multiplier search: at most Workspace::kMaxMultiplierRounds evaluations of x(nu),
+// plus one for the certificate test when they are exhausted (a multi-cone search adds a
+// probe every tol::kProbePeriod rounds once nu is large).
 template <int N, int M, int NC, int CD>
 SolveStatus solveNu(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws,
                     Solution<N, M, NC, CD>& sol, const Settings& st, int max_iter, const int* ids,
                     int count, bool warm) {
-  constexpr int kMaxRounds = Workspace<N, M, NC, CD>::kMaxOuterIterations;
+  constexpr int kBound = Workspace<N, M, NC, CD>::kMaxMultiplierRounds;
+  const int kMaxRounds = st.max_multiplier_rounds > 0 && st.max_multiplier_rounds < kBound
+                             ? st.max_multiplier_rounds
+                             : kBound;
   NuSearch<N, NC> s;
   s.max_iter = max_iter;
   s.count = count;

@@ -115,6 +115,10 @@ struct Settings {
   double stationarity_tol = 1e-10;  // relative stationarity residual for the cone rounds
   double dependency_tol = 1e-11;    // linear dependence of a new normal on the working set
   int max_iterations = -1;          // <= 0 or larger than the compile-time bound: use bound
+  // Evaluations of the c = 0 cone multiplier search; <= 0 or larger than the compile-time
+  // bound Workspace::kMaxMultiplierRounds: use the bound. A search stopped by it ends as
+  // kIterationLimit with the best feasible point seen (primal_feasible says whether).
+  int max_multiplier_rounds = -1;
 };
 
 }  // namespace lwr::qp

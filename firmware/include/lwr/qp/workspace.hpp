@@ -104,6 +104,15 @@ struct Workspace {
   static constexpr int kMaxIterations = 10 * (N + M + NC * CD) + 100;
   // Cone rounds (SQP iterations) per solve; quadratic convergence needs a handful.
   static constexpr int kMaxOuterIterations = 30;
+  // Evaluations of x(nu) by the c = 0 multiplier search (cone_multiplier.hpp) per solve,
+  // the certificate test at the end not counted (it is one more). Each evaluation is one
+  // Hessian H + 2 nu F^T F (from F^T F kept per solve), one Cholesky, one working-set
+  // rebuild and its dual active-set steps. The safeguarded Newton iteration converges in a
+  // few evaluations; a search that has not converged by then (nu growing against a cone
+  // the polyhedron holds away, a working set that keeps changing) ends as kIterationLimit
+  // with the best feasible point seen, which the caller checks before use.
+  // Settings::max_multiplier_rounds lowers it (the controller's tick budget).
+  static constexpr int kMaxMultiplierRounds = kMaxOuterIterations;
 
   FactorState<N> factor;
   ActiveSet<N> set;
