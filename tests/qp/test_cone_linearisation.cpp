@@ -103,6 +103,8 @@ TEST(ConeMultiplier, NuHessianAddsTheSquaredCone) {
   P p = coneProblem();
   p.cones[0].c.setZero();
   W ws;
+  d::NuSearch<kN, kNC> search;
+  d::startNuSearch(p, ws, false, search);  // keeps F^T F and F^T g for the rounds
   ws.cone.nu[0] = 0.25;
   d::buildNuHessian(p, ws);
   const auto& cn = p.cones[0];
