@@ -32,7 +32,7 @@
 #include "lwr/model/algorithms.hpp"
 #include "lwr/model/model.hpp"
 #include "lwr/qp/problem.hpp"
-#include "lwr/qp/solver.hpp"
+#include "lwr/qp/instantiations.hpp"
 #include "lwr/qp/text_format.hpp"
 
 namespace lwr::control {
@@ -188,7 +188,7 @@ class Controller {
     QpProblem problem{};
     QpSolution solution{};
     QpWorkspace workspace{};
-    qp::Settings settings{};
+    qp::Settings settings = qp::controllerSettings();
     QpProblem retreat_problem{};
     QpSolution retreat_solution{};
     QpWorkspace retreat_workspace{};
