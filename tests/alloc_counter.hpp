@@ -1,4 +1,4 @@
-// Global heap-allocation counter for the zero-allocation tests (DESIGN section 3). Include
+// Global heap-allocation counter for the zero-allocation tests (docs/architecture.md §3). Include
 // it in exactly ONE translation unit of a test executable, AFTER every other header (it
 // defines the process's allocation functions; <mm_malloc.h>, pulled in by Eigen, declares
 // posix_memalign with a different exception specification).

@@ -1,5 +1,5 @@
 // Timing of the whole controller step with the energy constraint active, over 10^6
-// closed-loop ticks on the model (DESIGN section 3: wall-clock worst case over a long
+// closed-loop ticks on the model (docs/architecture.md §3: wall-clock worst case over a long
 // run is a benchmark, not a pass/fail test). Reports median, p99, p99.9 and max of the
 // per-step wall time (steady_clock around each step call).
 // Run: build/<dir>/tests/control/bench_controller [--benchmark_filter=...]

@@ -1,4 +1,4 @@
-// Zero heap allocations in the step (DESIGN section 3): a global allocation counter,
+// Zero heap allocations in the step (docs/architecture.md §3): a global allocation counter,
 // armed only around the step calls of a closed-loop run with the constraint active.
 #include <gtest/gtest.h>
 

@@ -19,7 +19,7 @@ TEST(ControllerClosedLoop, TracksTheWayPointCycleWithinTheDesignTargets) {
   Plant plant;
   Controller ctrl;
   ControllerConfig cfg;
-  cfg.energy.variant = EnergyVariant::kNone;  // DESIGN case A: full dynamics
+  cfg.energy.variant = EnergyVariant::kNone;  // scenario A: full dynamics
   const TrajectoryParams traj = squareCycle(plant.eePose());
   ASSERT_EQ(ctrl.configure(cfg, traj), Status::kOk);
   hal::TorqueCommandMsg cmd;
@@ -44,7 +44,7 @@ TEST(ControllerClosedLoop, TracksTheWayPointCycleWithinTheDesignTargets) {
   std::printf("tracking: %d ticks, max |e_p| = %.3e m, max |e_o| = %.3e rad\n", ticks, max_ep,
               max_eo);
   EXPECT_GT(ticks, 7000);
-  EXPECT_LE(max_ep, 5e-3);  // DESIGN case A targets
+  EXPECT_LE(max_ep, 5e-3);  // scenario A targets (docs/scenarios.md §3)
   EXPECT_LE(max_eo, 2.3e-2);
   // Back at way-point 1 after a full cycle.
   EXPECT_LT((plant.eePose().p - traj.position_m[0]).norm(), 5e-3);

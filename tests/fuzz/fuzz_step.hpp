@@ -1,4 +1,4 @@
-// Fuzzing the controller step (issue 7): arbitrary bytes -> configuration, trajectory and a
+// Fuzzing the controller step: arbitrary bytes -> configuration, trajectory and a
 // short sequence of ticks (JointStateMsg, ObstacleMsg, controller time), run through
 // lwr::control::Controller, with the safety properties checked after EVERY step:
 //

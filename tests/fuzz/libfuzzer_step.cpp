@@ -1,4 +1,4 @@
-// libFuzzer target for the controller step (issue 7). Same decoder and properties as the
+// libFuzzer target for the controller step. Same decoder and properties as the
 // seeded CTest driver (fuzz_step.hpp); a property violation aborts, so libFuzzer saves the
 // input as a crash. Build and run: tools/fuzz/run_libfuzzer.sh (clang, -fsanitize=fuzzer,
 // address,undefined), or the CMake target fuzz_step_libfuzzer when configured with clang.

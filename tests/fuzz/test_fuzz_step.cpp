@@ -1,4 +1,4 @@
-// Seeded random fuzz driver of the controller step (issue 7), run as a CTest test, plus the
+// Seeded random fuzz driver of the controller step, run as a CTest test, plus the
 // replay of the stored corpus (inputs found by libFuzzer, tools/fuzz/run_libfuzzer.sh).
 // Properties: see fuzz_step.hpp. Deterministic: the seed is fixed; a failure prints the
 // seed, the input index and the input bytes (hex) so it can be replayed.

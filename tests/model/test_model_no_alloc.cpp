@@ -1,4 +1,4 @@
-// Zero heap allocation in the per-tick model calls (DESIGN section 3), proven two ways:
+// Zero heap allocation in the per-tick model calls (docs/architecture.md §3), proven two ways:
 //  1. the global allocation counter of tests/alloc_counter.hpp (operator new and, on glibc,
 //     the C allocator; under ASan the sanitizer allocator's hook), counted while armed;
 //  2. EIGEN_RUNTIME_NO_MALLOC with Eigen's malloc check routed to a counter (eigen_assert is

@@ -1,5 +1,5 @@
 // Benchmark: lwr::qp::solve vs Ipopt (TNLP interface) on the same controller-shaped
-// problems (LWR4 along a smooth joint path, 1 ms ticks, DESIGN eq. 10-13), cold and warm,
+// problems (LWR4 along a smooth joint path, 1 ms ticks, eq. 10-13), cold and warm,
 // without and with one energy cone (whole-arm kinetic energy ||L^T qdot+|| <= sqrt(2E)).
 // Timings are per solve with steady_clock; median, p99.9 and max are computed here (not a
 // pass/fail test). Run: build/<dir>/tests/qp/bench_qp

@@ -25,7 +25,7 @@ using Mat = Eigen::Matrix<double, kN, kN>;
 
 enum class Kind {
   kRandom,           // random SPD H, random rows, box
-  kController,       // LWR4 task QP (DESIGN eq. 10-13), q+ / qdot+ rows, torque box, energy row
+  kController,       // LWR4 task QP (eq. 10-13), q+ / qdot+ rows, torque box, energy row
   kControllerCone3,  // + translational kinetic energy cone at the tool point (dim 3)
   kControllerCone7,  // + whole-arm kinetic energy cone ||L^T qdot+|| <= sqrt(2E) (dim 7)
   kDegenerate,       // duplicated rows, parallel rows, equality rows, fixed variables
@@ -112,7 +112,7 @@ class Generator {
     c.d = uni(0.2, 2.0);
   }
 
-  // DESIGN eq. 10-13 at a random LWR4 state.
+  // eq. 10-13 (docs/method.md §3-4) at a random LWR4 state.
   bool controller(TestProblem& p, int cone_kind) {
     namespace rp = robot_params;
     Vec q, qd;
@@ -141,7 +141,7 @@ class Generator {
     const Eigen::Matrix<double, 6, 1> h0 = xdd_c + G * data_.b - data_.Jdot_qd_ee;
     Eigen::Matrix<double, 6, 1> qt;
     qt << 1, 1, 1, 0.1, 0.1, 0.1;
-    // Regularisation eps ||tau||^2 (eps << 1 relative to the task term, DESIGN eq. 16).
+    // Regularisation eps ||tau||^2 (eps << 1 relative to the task term, eq. 16).
     const Mat GQG = G.transpose() * qt.asDiagonal() * G;
     const double eps = std::pow(10.0, uni(-7.0, -4.0)) * GQG.trace() / kN;
     p.H = 2.0 * (GQG + eps * Mat::Identity());
@@ -174,7 +174,7 @@ class Generator {
     const double e_now = 0.5 * meq * v_now * v_now;
     double elim = e_now * uni(0.0, 1.2);
     if (pick(4) == 0) elim = 0.0;
-    // DESIGN: 1/2 sign(v+) m v+^2 <= E  <=>  v+ <= sqrt(2E/m) for E >= 0.
+    // eq. 15: 1/2 sign(v+) m v+^2 <= E  <=>  v+ <= sqrt(2E/m) for E >= 0.
     if (cone_kind == 0 && pick(3) != 0) {
       p.A.row(2 * kN) = dt * Jc * Minv;
       p.lbA(2 * kN) = -kInf;

@@ -63,7 +63,7 @@ double relDiff(const Vec& a, const Vec& b) {
   return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
 }
 
-// DESIGN eq. 14-15: 1/2 sign(v+) m v+^2 <= E  <=>  v+ <= sqrt(2E/m) (E >= 0). Three
+// eq. 14-15 (docs/method.md §7): 1/2 sign(v+) m v+^2 <= E  <=>  v+ <= sqrt(2E/m) (E >= 0). Three
 // formulations of the same single-direction constraint must give the same optimum:
 // (a) the half-space row, (b) a degenerate cone ||0|| <= c^T x + d (c != 0), and (c) the
 // 1-D cone |v+| <= sqrt(2E/m), equal to (a) whenever its lower side is inactive (moving

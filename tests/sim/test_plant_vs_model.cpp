@@ -1,4 +1,4 @@
-// Plant validation against the firmware model (DESIGN section 1, eq. 13 uses
+// Plant validation against the firmware model (docs/method.md §2, eq. 13 uses
 // q̈ = M⁻¹(τ − b)): the joint accelerations the ODE plant produces under a torque agree with
 // the model's forward dynamics within 1% on random states. The ODE plant is built from the
 // URDF independently of the model (maximal coordinates, constraint solver), so agreement

@@ -1,4 +1,4 @@
-// The paper's scenarios (DESIGN section 5) run on the ODE plant with the firmware
+// The paper's scenarios (docs/scenarios.md §3) run on the ODE plant with the firmware
 // controller; the figures are those written to summary.json (docs/scenarios.md).
 #include <gtest/gtest.h>
 

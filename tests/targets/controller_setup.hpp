@@ -1,5 +1,5 @@
 // Controller set-ups shared by the on-target controller programs: the configuration of
-// the paper's scenarios C and E (DESIGN section 5 table: E_safe, k, d_safe, d_max), a
+// the paper's scenarios C and E (docs/scenarios.md §3: E_safe, k, d_safe, d_max), a
 // way-point rectangle around a comfortable posture, and a plant that integrates
 // M(q) qdd = tau - b(q, qd) with the project's own model (semi-implicit Euler, 1 ms) so
 // that the controller runs closed-loop on the board without the host simulator.
@@ -22,7 +22,7 @@ inline Vec7<double> homePosture() {
   return q;
 }
 
-// Energy parameters of the paper's scenarios (DESIGN section 5).
+// Energy parameters of the paper's scenarios (docs/scenarios.md §3).
 inline control::EnergyParams scenarioEnergy(char scenario) {
   control::EnergyParams e;
   e.variant = control::EnergyVariant::kSignedDirectional;

@@ -1,4 +1,4 @@
-// The 1 kHz loop of the Linux control board (hal/linux, issue 6) run for real: the
+// The 1 kHz loop of the Linux control board (hal/linux, docs/targets.md §2) run for real: the
 // simulator's recorded trace (a replay pack, replay_format.hpp) is played by a HAL backend
 // (TraceHardware: readJointState/readObstacle return the recorded inputs of tick k,
 // writeTorque compares the command with the host's torques), and the firmware's application

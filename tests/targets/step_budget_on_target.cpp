@@ -1,4 +1,4 @@
-// The controller step on the target (DESIGN section 3, "deterministic 1 ms"):
+// The controller step on the target (docs/architecture.md §3, "deterministic 1 ms"):
 //  - closed-loop runs on a model plant: free tracking, scenario C with the obstacle in the
 //    transition zone and inside d_safe, scenario E (E_safe = 0) with an approaching
 //    obstacle, the point and arm kinetic-energy cone variants;

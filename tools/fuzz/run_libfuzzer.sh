@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# libFuzzer run of the controller step (issue 7), built separately with clang:
+# libFuzzer run of the controller step (docs/reliability.md §2), built separately with clang:
 #   tools/fuzz/run_libfuzzer.sh [seconds]        (default 60 s, FUZZ_JOBS=1)
 # 1. builds build/fuzz/fuzz_step (clang++ -fsanitize=fuzzer,address,undefined) from
 #    tests/fuzz/libfuzzer_step.cpp + every firmware/src/*/*.cpp;

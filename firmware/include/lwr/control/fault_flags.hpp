@@ -114,7 +114,7 @@ enum class Mode : std::uint8_t {
   kHoldLastValid,      // joint state unusable: braking computed at the last valid state
   kNotConfigured,      // configure() not called or failed: zero-velocity braking at last q
   // Energy row infeasible (or the solver point rejected) while the obstacle approaches
-  // along n or d is in zone 2 (DESIGN eq. 4-6): the contact cannot be avoided within the
+  // along n or d is in zone 2 (eq. 4-6): the contact cannot be avoided within the
   // limit, so the arm retreats at full available torque, tau = argmax -n^T a_C over the
   // torque box and the joint-limit rows (eq. 12, 13 + braking), the energy row dropped
   // (ControllerConfig::retreat_when_infeasible; docs/controller.md "Retreat").

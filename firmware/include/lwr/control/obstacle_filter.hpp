@@ -1,7 +1,7 @@
-// Filter of the measured obstacle position (issue 7, noisy distance sensor) and the
+// Filter of the measured obstacle position (noisy distance sensor, docs/reliability.md §3) and the
 // distance margin that bounds its error (docs/controller.md "Obstacle position filter").
 //
-// Why: a noisy obstacle position moves the closest point C and the normal n of DESIGN
+// Why: a noisy obstacle position moves the closest point C and the normal n of
 // eq. 2, 3 every tick; m_eq and the direction of the energy row (eq. 14, 15) then jump tick
 // to tick and the arm chatters against a limit that changes direction (docs/reliability.md
 // section 3). A distance margin alone cannot bound that; a low-pass of the position can,

@@ -1,4 +1,4 @@
-// Closest points between the end-effector geometry and the obstacle (DESIGN section 1:
+// Closest points between the end-effector geometry and the obstacle (docs/method.md §5:
 // C, n, d of eq. 2, 3). The end effector is a capsule (segment a-b swept by a radius;
 // a sphere when a = b) rigidly attached to link_7. Obstacles: sphere, capsule, or
 // axis-aligned box (hal::ObstacleMsg).

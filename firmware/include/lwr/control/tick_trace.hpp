@@ -12,7 +12,7 @@
 
 namespace lwr::control {
 
-// The joint state check (docs/controller.md "Faults").
+// The joint state check (docs/controller.md "Fault flags").
 struct JointReading {
   bool usable = true;         // a new, finite, valid sample
   bool out_of_range = false;  // usable but implausible: brake, do not track

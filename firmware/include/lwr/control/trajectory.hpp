@@ -1,4 +1,4 @@
-// Cartesian way-point trajectory of the end effector (DESIGN section 5, paper
+// Cartesian way-point trajectory of the end effector (docs/scenarios.md §3, paper
 // section IV): rest at way-point 1, move to 2, rest, ... 4, rest, move back to 1, repeat.
 //
 // Each move uses the quintic minimum-jerk time scaling s(u) = 10u^3 - 15u^4 + 6u^5,

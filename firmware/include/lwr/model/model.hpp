@@ -1,5 +1,5 @@
 // Rigid-body model of the KUKA LWR4: immutable Model<S> and per-tick Data<S>
-// (the Pinocchio model/data split, DESIGN section 2). Header-only, fixed-size,
+// (the Pinocchio model/data split, docs/architecture.md §2). Header-only, fixed-size,
 // no heap, no exceptions. Names are binding: docs/api_contracts.md "Model".
 //
 // Kinematic structure exploited by the algorithms (checked at compile time in

@@ -6,7 +6,7 @@
 //               lbA <= A x <= ubA          (two-sided general rows, +-infinity = unused side)
 //               ||F_i x + g_i|| <= c_i^T x + d_i   for every cone i with enabled == true
 //
-// This is the controller QP of DESIGN.md section 1: x = tau (N.m), rows are the q+ and
+// This is the controller QP of docs/method.md §8: x = tau (N.m), rows are the q+ and
 // qdot+ predictions (eq. 12-13), cones are the energy constraints (eq. 14-15 and the
 // "general energy constraints" paragraph).
 //

@@ -1,4 +1,4 @@
-// Typed messages that cross the HAL boundary, once per tick (DESIGN section 2).
+// Typed messages that cross the HAL boundary, once per tick (docs/architecture.md §5).
 // Plain structs, fixed size, SI units. The firmware reads JointStateMsg and
 // ObstacleMsg and writes TorqueCommandMsg; nothing else crosses.
 #pragma once

@@ -1,4 +1,4 @@
-// ODE stand-in for the LWR4 (DESIGN section 2, host_sim): one body per link at the URDF
+// ODE stand-in for the LWR4 (docs/scenarios.md §1): one body per link at the URDF
 // centre of mass with the URDF inertia, hinge joints with the URDF axes/anchors set at the
 // zero configuration, joint stops from the URDF limits, link_0 fixed to the world.
 // Collision geometry: capsules/spheres on the links, obstacles (spheres, boxes) static or

@@ -1,6 +1,6 @@
 // Minimal URDF reader for the host simulator (tinyxml2). Reads the serial chain
 // link_0 -> link_7 of robot/lwr4.urdf: joint origins (xyz + rpy), axes, limits and the
-// link inertials. The URDF is the single source of truth for the plant (DESIGN section 6).
+// link inertials. The URDF is the single source of truth for the plant (docs/robot.md).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,6 +1,6 @@
 // Board support for the bare-metal Cortex-M7 target as emulated by QEMU's mps2-an500
-// (DESIGN section 4): semihosting console/exit/file I/O, the instruction counter used
-// for the 1 ms budget (DESIGN section 3), the painted-stack high-water probe, and a
+// (docs/architecture.md §4): semihosting console/exit/file I/O, the instruction counter used
+// for the 1 ms budget (docs/architecture.md §3), the painted-stack high-water probe, and a
 // 1 kHz SysTick tick source implementing hal::TickSource.
 //
 // Not part of the firmware: only board code, test images and the application loop on

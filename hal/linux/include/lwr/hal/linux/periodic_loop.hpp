@@ -1,4 +1,4 @@
-// The 1 kHz periodic loop of the Linux control board (PREEMPT_RT, DESIGN sections 3-4).
+// The 1 kHz periodic loop of the Linux control board (PREEMPT_RT, docs/architecture.md §3-4).
 //
 // - Absolute deadlines: t_k = t_0 + k * period (hal/deadline_grid.hpp, shared with the
 //   Cortex-M7 board), slept to with clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME); a late

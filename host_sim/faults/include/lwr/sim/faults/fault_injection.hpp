@@ -1,4 +1,4 @@
-// Fault injection on the messages that cross the HAL (host simulation only, issue 7).
+// Fault injection on the messages that cross the HAL (host simulation only, docs/reliability.md).
 //
 // The injectors sit between the simulated plant/sensors and the firmware: they take the
 // TRUE message of a tick and return the message the firmware would receive from a faulty

@@ -1,5 +1,5 @@
 // A RobotHardware decorator that injects sensor, actuator and plant-friction faults
-// between any backend (the ODE simulator's) and the firmware (issue 7).
+// between any backend (the ODE simulator's) and the firmware (docs/reliability.md §1).
 //
 //   FaultyRobotHardware faulty(inner_backend, config, tau_max, dt, seed);
 //   ... the application loop uses `faulty` exactly as it would use the backend ...

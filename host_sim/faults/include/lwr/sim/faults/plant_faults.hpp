@@ -1,4 +1,4 @@
-// Plant-side faults for the host simulation (issue 7): model error the controller does not
+// Plant-side faults for the host simulation: model error the controller does not
 // know about, joint friction, and a moving "human" obstacle.
 //
 // * Model error is applied to the UrdfChain BEFORE the ODE world is built from it, so the
