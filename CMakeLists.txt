@@ -47,6 +47,12 @@ if(NOT EXISTS ${LWR_EIGEN_INCLUDE_DIR}/Eigen/Core)
 endif()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/Sanitizers.cmake)  # LWR_SANITIZE: ASan + UBSan
+# Scalar Eigen everywhere: the host would otherwise sum with SSE2 packets, aarch64 with NEON
+# (and its fused multiply-add), the Cortex-M7 without SIMD, and the three would round
+# differently; the task QP's Hessian (condition ~1e12, docs/method.md §3) amplifies that to
+# 1e-7 in the torque and can flip a solver stop test. One definition for every target, so
+# no translation unit mixes vectorised and scalar Eigen (docs/targets.md §6).
+add_compile_definitions(EIGEN_DONT_VECTORIZE)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/Warnings.cmake)    # lwr::warnings, lwr::werror
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/Layering.cmake)
 

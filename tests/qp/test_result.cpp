@@ -62,7 +62,7 @@ TEST(Result, CertificateIsTheNormalisedFarkasRay) {
   ws.it.r << -4.0, 1e-20, 0.0;
   S sol;
   d::fillMultipliers(p, ws, sol, Vec(Vec::Zero()), true, 2 * kN + 2 + 1);  // upper side of row 1
-  EXPECT_DOUBLE_EQ(sol.y_bounds(0), 1.0);                             // 4 / max(1, 4)
+  EXPECT_DOUBLE_EQ(sol.y_bounds(0), 1.0);                                  // 4 / max(1, 4)
   EXPECT_EQ(sol.y_rows(0), 0.0);
   EXPECT_DOUBLE_EQ(sol.y_rows(1), -0.25);  // the added constraint, y = 1 / 4, upper side
 }

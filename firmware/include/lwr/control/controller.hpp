@@ -31,8 +31,8 @@
 #include "lwr/hal/messages.hpp"
 #include "lwr/model/algorithms.hpp"
 #include "lwr/model/model.hpp"
-#include "lwr/qp/problem.hpp"
 #include "lwr/qp/instantiations.hpp"
+#include "lwr/qp/problem.hpp"
 #include "lwr/qp/text_format.hpp"
 
 namespace lwr::control {

@@ -34,10 +34,10 @@
 #include <cmath>
 #include <cstdint>
 
-#include "lwr/linalg/cholesky.hpp"
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
 #include "lwr/control/tick_dynamics.hpp"
+#include "lwr/linalg/cholesky.hpp"
 
 namespace lwr::control {
 
