@@ -173,28 +173,35 @@ void compositeInertias(const Model<S>& model, Data<S>& data) {
   }
 }
 
-// CRBA from the composites: F_j = Ic_j S_j, M_ij = M_ji = S_i . F_j, i <= j (RBDA ch. 6).
+// Column j of the CRBA from composite j: F_j = Ic_j S_j, M_ij = M_ji = S_i . F_j, i <= j
+// (RBDA ch. 6).
 template <typename S>
-void massFromComposites(Data<S>& data) {
-  for (int j = 0; j < kDof; ++j) {
-    Vec3<S> n, f;
-    inertiaTimesMotion(data.Ic[j], data.axis_w[j], data.S_lin[j], n, f);
-    for (int i = 0; i <= j; ++i) {
-      const S v = data.axis_w[i].dot(n) + data.S_lin[i].dot(f);
-      data.M(i, j) = v;
-      data.M(j, i) = v;
-    }
+void massColumnFromComposite(Data<S>& data, int j) {
+  Vec3<S> n, f;
+  inertiaTimesMotion(data.Ic[j], data.axis_w[j], data.S_lin[j], n, f);
+  for (int i = 0; i <= j; ++i) {
+    const S v = data.axis_w[i].dot(n) + data.S_lin[i].dot(f);
+    data.M(i, j) = v;
+    data.M(j, i) = v;
   }
 }
 
 // g_j = S_j . (Ic_j a_g), a_g = (0, -gravity): n = h x (-g), f = -m g.
 template <typename S>
+S gravityFromComposite(const Data<S>& data, int j, const Vec3<S>& a_g) {
+  const SpatialInertia<S>& I = data.Ic[j];
+  return data.axis_w[j].dot(I.h.cross(a_g)) + data.S_lin[j].dot(I.m * a_g);
+}
+
+template <typename S>
+void massFromComposites(Data<S>& data) {
+  for (int j = 0; j < kDof; ++j) massColumnFromComposite(data, j);
+}
+
+template <typename S>
 void gravityFromComposites(const Model<S>& model, Data<S>& data) {
-  const Vec3<S> a0 = -model.gravity_m_s2;
-  for (int j = 0; j < kDof; ++j) {
-    const SpatialInertia<S>& I = data.Ic[j];
-    data.g(j) = data.axis_w[j].dot(I.h.cross(a0)) + data.S_lin[j].dot(I.m * a0);
-  }
+  const Vec3<S> a_g = -model.gravity_m_s2;
+  for (int j = 0; j < kDof; ++j) data.g(j) = gravityFromComposite(data, j, a_g);
 }
 
 // updateModel, forward pass: the velocity-product RNEA, C(q, q̇) q̇ with q̈ = 0 and no
@@ -237,19 +244,10 @@ void compositeBackwardSweep(const Model<S>& model, Data<S>& data) {
     }
     Fn += data.f_n[j];
     Ff += data.f_f[j];
-    const Vec3<S>& z = data.axis_w[j];
-    const Vec3<S>& zo = data.S_lin[j];
-    const SpatialInertia<S>& Ic = data.Ic[j];
-    const S gj = z.dot(Ic.h.cross(a_g)) + zo.dot(Ic.m * a_g);
+    const S gj = gravityFromComposite(data, j, a_g);
     data.g(j) = gj;
-    data.b(j) = z.dot(Fn) + zo.dot(Ff) + gj;
-    Vec3<S> n, f;
-    inertiaTimesMotion(Ic, z, zo, n, f);
-    for (int i = 0; i <= j; ++i) {
-      const S v = data.axis_w[i].dot(n) + data.S_lin[i].dot(f);
-      data.M(i, j) = v;
-      data.M(j, i) = v;
-    }
+    data.b(j) = data.axis_w[j].dot(Fn) + data.S_lin[j].dot(Ff) + gj;
+    massColumnFromComposite(data, j);
   }
 }
 
@@ -341,28 +339,34 @@ template <typename S>
   return Status::kOk;
 }
 
+namespace detail {
+// Checks q, then refreshes the kinematics and the composite inertias at q.
+template <typename S>
+[[nodiscard]] Status compositesAt(const Model<S>& model, Data<S>& data, const Vec7<S>& q) {
+  const Status st = checkPositions(model, q);
+  if (!ok(st)) return st;
+  kinematicsPass(model, data, q);
+  compositeInertias(model, data);
+  return Status::kOk;
+}
+}  // namespace detail
+
 // data.M by CRBA (also refreshes the kinematics).
 template <typename S>
 [[nodiscard]] Status computeMassMatrix(const Model<S>& model, Data<S>& data,
                                        const NoDeduce<Vec7<S>>& q) {
-  const Status st = detail::checkPositions(model, q);
-  if (!ok(st)) return st;
-  detail::kinematicsPass(model, data, q);
-  detail::compositeInertias(model, data);
-  detail::massFromComposites(data);
-  return Status::kOk;
+  const Status st = detail::compositesAt(model, data, q);
+  if (ok(st)) detail::massFromComposites(data);
+  return st;
 }
 
 // data.g = g(q) (also refreshes the kinematics and composites).
 template <typename S>
 [[nodiscard]] Status computeGravity(const Model<S>& model, Data<S>& data,
                                     const NoDeduce<Vec7<S>>& q) {
-  const Status st = detail::checkPositions(model, q);
-  if (!ok(st)) return st;
-  detail::kinematicsPass(model, data, q);
-  detail::compositeInertias(model, data);
-  detail::gravityFromComposites(model, data);
-  return Status::kOk;
+  const Status st = detail::compositesAt(model, data, q);
+  if (ok(st)) detail::gravityFromComposites(model, data);
+  return st;
 }
 
 // data.b = C(q, q̇) q̇ + g(q): RNEA with q̈ = 0 and the base accelerating at -gravity.
