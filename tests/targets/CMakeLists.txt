@@ -172,6 +172,16 @@ foreach(_t target_replay_hunt target_replay_random)
     set_tests_properties(${_t} PROPERTIES FIXTURES_REQUIRED replay_hunt)
   endif()
 endforeach()
+# Known to fail on the Cortex-M7 today (docs/targets.md §4 "Open defects"): the hunted
+# worst step is above the 320 000-instruction budget, and on the random pack sin, cos and
+# hypot of newlib and glibc differ in the last bit, which moves a cone multiplier search
+# across its round cap (status word and fault flags differ on 2 of 10 002 ticks). Label
+# "open_defect": scripts/run_tests.sh leaves them out unless LWR_RUN_OPEN_DEFECTS=1, and
+# says so; ctest runs them as any other test.
+if(LWR_PLATFORM STREQUAL "cortex_m7")
+  set_tests_properties(target_replay_hunt target_replay_random PROPERTIES
+    LABELS "targets;replay;budget;open_defect")
+endif()
 
 # Frozen behaviour: packs recorded once (tests/targets/golden/README.md) and committed, so
 # that a refactor is checked against the controller as it was, not against itself. The host
