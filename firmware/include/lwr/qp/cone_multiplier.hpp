@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "lwr/qp/array_extent.hpp"
 #include "lwr/qp/cone_rounds.hpp"
 #include "lwr/qp/constraints.hpp"
 #include "lwr/qp/dual_active_set.hpp"
@@ -27,22 +28,23 @@ namespace lwr::qp::detail {
 // State of the multiplier search across its rounds.
 template <int N, int NC>
 struct NuSearch {
-  int ids[N] = {};  // start working set of the next evaluation
+  int ids[kExtent<N>] = {};  // start working set of the next evaluation
   int count = 0;
   int iter = 0;  // active-set steps, all rounds
   int max_iter = 0;
   double hscale = 0.0;  // max |H_jj|: the scale of the nu seed
-  double lo[NC] = {}, hi[NC] = {}, phi[NC] = {}, ftf[NC] = {}, psi[NC] = {};
-  bool in_play[NC] = {};
-  Eigen::Matrix<double, N, 1> a[NC];  // F_i^T w_i
-  Eigen::Matrix<double, N, 1> v[NC];  // J2^T F_i^T w_i
+  double lo[kExtent<NC>] = {}, hi[kExtent<NC>] = {}, phi[kExtent<NC>] = {}, ftf[kExtent<NC>] = {},
+         psi[kExtent<NC>] = {};
+  bool in_play[kExtent<NC>] = {};
+  Eigen::Matrix<double, N, 1> a[kExtent<NC>];  // F_i^T w_i
+  Eigen::Matrix<double, N, 1> v[kExtent<NC>];  // J2^T F_i^T w_i
   bool have_best = false;
   double best_obj = kInf;
   // Projected Newton ascent (several cones): accepted point, step and its length.
   bool multi = false, have_acc = false;
   double D_acc = 0.0, alpha = 1.0;
-  double g_acc[NC] = {}, nu_acc[NC] = {}, dir[NC] = {};
-  int acc_ids[N] = {};
+  double g_acc[kExtent<NC>] = {}, nu_acc[kExtent<NC>] = {}, dir[kExtent<NC>] = {};
+  int acc_ids[kExtent<N>] = {};
   int acc_count = 0;
   NuSearch() {
     for (int i = 0; i < NC; ++i) {
@@ -57,7 +59,8 @@ struct NuSearch {
 // Small dense solve (NC x NC, partial pivoting) on the rows/columns with use[i]; the
 // others are replaced by identity rows. False if singular.
 template <int NC>
-bool smallSolve(double (&a)[NC][NC], double (&b)[NC], const bool (&use)[NC]) {
+bool smallSolve(double (&a)[kExtent<NC>][kExtent<NC>], double (&b)[kExtent<NC>],
+                const bool (&use)[kExtent<NC>]) {
   for (int i = 0; i < NC; ++i) {
     if (use[i]) continue;
     for (int j = 0; j < NC; ++j) {
@@ -172,7 +175,7 @@ SolveStatus capTest(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws,
 template <int N, int M, int NC, int CD>
 bool certificateProbe(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws,
                       const Settings& st, NuSearch<N, NC>& s, int& bad_id) {
-  double nu_save[NC];
+  double nu_save[kExtent<NC>];
   const Eigen::Matrix<double, N, 1> x_save = ws.it.x;
   for (int i = 0; i < NC; ++i) nu_save[i] = ws.cone.nu[i];
   halfSpacesAtPoint(p, ws, s.phi);
@@ -248,8 +251,8 @@ void freeGradient(const Workspace<N, M, NC, CD>& ws, NuSearch<N, NC>& s, int i) 
 
 // Newton system on psi over the cones in play: jac = dpsi/dnu, rhs = -psi.
 template <int N, int M, int NC, int CD>
-void psiNewtonSystem(const Workspace<N, M, NC, CD>& ws, NuSearch<N, NC>& s, double (&jac)[NC][NC],
-                     double (&rhs)[NC]) {
+void psiNewtonSystem(const Workspace<N, M, NC, CD>& ws, NuSearch<N, NC>& s,
+                     double (&jac)[kExtent<NC>][kExtent<NC>], double (&rhs)[kExtent<NC>]) {
   for (int i = 0; i < NC; ++i) {
     s.v[i].setZero();
     rhs[i] = 0.0;
@@ -281,7 +284,7 @@ double dualValue(const Problem<N, M, NC, CD>& p, const Workspace<N, M, NC, CD>& 
 // Armijo test of the last ascent step; true: rejected, nu halved back towards nu_acc and
 // the accepted working set restored (the caller evaluates again).
 template <int N, int NC>
-bool backtrack(double Dv, NuSearch<N, NC>& s, double (&nu)[NC]) {
+bool backtrack(double Dv, NuSearch<N, NC>& s, double (&nu)[kExtent<NC>]) {
   if (!s.have_acc) return false;
   double gd = 0.0;
   for (int i = 0; i < NC; ++i) gd += s.g_acc[i] * (nu[i] - s.nu_acc[i]);
@@ -305,7 +308,7 @@ void ascentDirection(const Problem<N, M, NC, CD>& p, const Workspace<N, M, NC, C
   s.D_acc = Dv;
   s.acc_count = s.count;
   for (int k = 0; k < s.count; ++k) s.acc_ids[k] = s.ids[k];
-  bool free_set[NC];
+  bool free_set[kExtent<NC>];
   for (int i = 0; i < NC; ++i) {
     s.nu_acc[i] = ws.cone.nu[i];
     s.g_acc[i] = 0.0;
@@ -316,7 +319,7 @@ void ascentDirection(const Problem<N, M, NC, CD>& p, const Workspace<N, M, NC, C
     free_set[i] = ws.cone.nu[i] > 0.0 || s.g_acc[i] > 0.0;
     if (free_set[i] && !s.in_play[i]) freeGradient(ws, s, i);
   }
-  double hm[NC][NC];
+  double hm[kExtent<NC>][kExtent<NC>];
   for (int i = 0; i < NC; ++i) {
     s.dir[i] = free_set[i] ? s.g_acc[i] : 0.0;
     for (int j = 0; j < NC; ++j)
@@ -372,7 +375,7 @@ double safeguardedNu(NuSearch<N, NC>& s, int i, double nu, double prop, bool bra
 // Safeguarded Newton update of nu on psi; true if some nu is past the cap.
 template <int N, int M, int NC, int CD>
 bool newtonUpdate(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws, NuSearch<N, NC>& s,
-                  double (&jac)[NC][NC], double (&rhs)[NC], int n_play) {
+                  double (&jac)[kExtent<NC>][kExtent<NC>], double (&rhs)[kExtent<NC>], int n_play) {
   const bool newton_ok = smallSolve<NC>(jac, rhs, s.in_play);
   const bool bracketed = n_play == 1;
   bool capped = false;
@@ -433,8 +436,8 @@ bool searchRound(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws,
     for (int i = 0; i < NC; ++i) ws.warm.nu[i] = ws.cone.nu[i];
     return true;
   }
-  double jac[NC][NC];
-  double rhs[NC];
+  double jac[kExtent<NC>][kExtent<NC>];
+  double rhs[kExtent<NC>];
   psiNewtonSystem(ws, s, jac, rhs);
   // The bracket is a valid safeguard only for one cone in play (phi_i depends on all nu).
   int n_play = 0;

@@ -23,6 +23,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "lwr/qp/array_extent.hpp"
+
 namespace lwr::qp {
 
 enum class SolveStatus : std::uint8_t {
@@ -75,7 +77,7 @@ struct Problem {
   Eigen::Matrix<double, M, N> A = Eigen::Matrix<double, M, N>::Zero();
   Eigen::Matrix<double, M, 1> lbA = Eigen::Matrix<double, M, 1>::Constant(-kInf);
   Eigen::Matrix<double, M, 1> ubA = Eigen::Matrix<double, M, 1>::Constant(kInf);
-  Cone<N, CD> cones[NC];
+  Cone<N, CD> cones[kExtent<NC>];
 
   // Back to "no constraints, H = I, f = 0".
   void reset() { *this = Problem(); }
@@ -86,8 +88,9 @@ struct Solution {
   Eigen::Matrix<double, N, 1> x = Eigen::Matrix<double, N, 1>::Zero();
   Eigen::Matrix<double, N, 1> y_bounds = Eigen::Matrix<double, N, 1>::Zero();
   Eigen::Matrix<double, M, 1> y_rows = Eigen::Matrix<double, M, 1>::Zero();
-  double y_cones[NC] = {};
-  Eigen::Matrix<double, CD, 1> z_cones[NC];  // zeroed by the constructor (Eigen leaves it raw)
+  double y_cones[kExtent<NC>] = {};
+  Eigen::Matrix<double, CD, 1>
+      z_cones[kExtent<NC>];  // zeroed by the constructor (Eigen leaves it raw)
   double objective = 0.0;
   int iterations = 0;        // active-set steps (adds + drops), all outer iterations together
   int outer_iterations = 0;  // cone linearisation rounds (1 when no cone is active)

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "lwr/qp/array_extent.hpp"
 #include "lwr/qp/constraints.hpp"
 #include "lwr/qp/problem.hpp"
 #include "lwr/qp/workspace.hpp"
@@ -31,7 +32,7 @@ double objectiveValue(const Problem<N, M, NC, CD>& p, const Eigen::Matrix<double
 template <int N, int M, int NC, int CD>
 void coneDirections(const Problem<N, M, NC, CD>& p, const Workspace<N, M, NC, CD>& ws,
                     const Eigen::Matrix<double, N, 1>& x, bool certificate,
-                    Eigen::Matrix<double, CD, 1> (&uu)[NC]) {
+                    Eigen::Matrix<double, CD, 1> (&uu)[kExtent<NC>]) {
   for (int i = 0; i < NC; ++i) {
     uu[i].setZero();
     if (!(p.cones[i].enabled && ws.cons.cut_on[i])) continue;
@@ -48,7 +49,7 @@ void coneDirections(const Problem<N, M, NC, CD>& p, const Workspace<N, M, NC, CD
 
 // Adds multiplier y of constraint id to the signed solution fields (problem.hpp).
 template <int N, int M, int NC, int CD>
-void addMultiplier(int id, double y, const Eigen::Matrix<double, CD, 1> (&uu)[NC],
+void addMultiplier(int id, double y, const Eigen::Matrix<double, CD, 1> (&uu)[kExtent<NC>],
                    Solution<N, M, NC, CD>& sol) {
   using L = IdLayout<N, M, NC, CD>;
   const int kind = id >> 1;
@@ -80,7 +81,7 @@ void fillMultipliers(const Problem<N, M, NC, CD>& p, const Workspace<N, M, NC, C
     sol.y_cones[i] = 0.0;
     sol.z_cones[i].setZero();
   }
-  Eigen::Matrix<double, CD, 1> uu[NC];
+  Eigen::Matrix<double, CD, 1> uu[kExtent<NC>];
   coneDirections(p, ws, x, certificate, uu);
   double scale = 1.0;
   if (certificate) {

@@ -68,6 +68,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "lwr/qp/array_extent.hpp"
 #include "lwr/qp/cone_multiplier.hpp"
 #include "lwr/qp/cone_rounds.hpp"
 #include "lwr/qp/constraints.hpp"
@@ -147,7 +148,7 @@ SolveStatus solveProblem(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>
     sol = Solution<N, M, NC, CD>();
     return infeasible(p, ws, sol, -1, 0, 0);
   }
-  int ids[N];
+  int ids[kExtent<N>];
   int count = 0;
   const bool warm = st.warm_start && ws.warm.valid;
   if (warm) {

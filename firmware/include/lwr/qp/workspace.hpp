@@ -4,6 +4,8 @@
 
 #include <Eigen/Core>
 
+#include "lwr/qp/array_extent.hpp"
+
 namespace lwr::qp {
 
 // Factorisation of the current Hessian H_k = L L^T and of the working set
@@ -20,8 +22,8 @@ struct FactorState {
 // (working_set.hpp).
 template <int N>
 struct ActiveSet {
-  int active[N] = {};
-  double u[N + 1] = {};
+  int active[kExtent<N>] = {};
+  double u[kExtent<N + 1>] = {};
   int size = 0;
 };
 
@@ -43,12 +45,12 @@ struct ConstraintData {
   using Vec = Eigen::Matrix<double, N, 1>;
   Eigen::Matrix<double, M, 1> row_norm = Eigen::Matrix<double, M, 1>::Zero();
   Eigen::Matrix<double, M, 1> Ax = Eigen::Matrix<double, M, 1>::Zero();
-  Vec cut_n[NC];
-  double cut_b[NC] = {};
-  double cut_norm[NC] = {};
-  bool cut_on[NC] = {};
-  bool apex[NC] = {};
-  Eigen::Matrix<double, CD, 1> apex_norm[NC];
+  Vec cut_n[kExtent<NC>];
+  double cut_b[kExtent<NC>] = {};
+  double cut_norm[kExtent<NC>] = {};
+  bool cut_on[kExtent<NC>] = {};
+  bool apex[kExtent<NC>] = {};
+  Eigen::Matrix<double, CD, 1> apex_norm[kExtent<NC>];
   ConstraintData() {
     for (int i = 0; i < NC; ++i) {
       cut_n[i].setZero();
@@ -67,13 +69,13 @@ struct ConeState {
   Mat Hk = Mat::Identity();
   Vec fk = Vec::Zero();
   Vec xk = Vec::Zero();  // linearisation point of the cones
-  double mu[NC] = {};
-  double nu[NC] = {};
+  double mu[kExtent<NC>] = {};
+  double nu[kExtent<NC>] = {};
   Vec best_x = Vec::Zero();
   // F_i^T F_i and F_i^T g_i of the c = 0 cones, once per solve (the multiplier search
   // rebuilds H + 2 nu F^T F every round from them).
-  Mat FtF[NC];
-  Vec Ftg[NC];
+  Mat FtF[kExtent<NC>];
+  Vec Ftg[kExtent<NC>];
   ConeState() {
     for (int i = 0; i < NC; ++i) {
       FtF[i].setZero();
@@ -88,11 +90,11 @@ struct WarmStart {
   using Vec = Eigen::Matrix<double, N, 1>;
   bool valid = false;
   int count = 0;
-  int active[N] = {};
+  int active[kExtent<N>] = {};
   Vec x = Vec::Zero();
-  double mu[NC] = {};
-  bool cut[NC] = {};
-  double nu[NC] = {};
+  double mu[kExtent<NC>] = {};
+  bool cut[kExtent<NC>] = {};
+  double nu[kExtent<NC>] = {};
 };
 
 template <int N, int M, int NC, int CD>
