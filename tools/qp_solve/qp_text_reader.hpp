@@ -84,7 +84,8 @@ inline bool readProblems(std::istream& in, std::vector<RawProblem>& out, std::st
       err = "bad 'qp' header near token " + std::to_string(pos);
       return false;
     }
-    const std::size_t n = p.n, m = p.m, cd = p.cd;
+    const auto n = static_cast<std::size_t>(p.n), m = static_cast<std::size_t>(p.m),
+               cd = static_cast<std::size_t>(p.cd);
     if (!numbers("H", n * n, p.H) || !numbers("f", n, p.f) || !numbers("lb", n, p.lb) ||
         !numbers("ub", n, p.ub) || !numbers("A", m * n, p.A) || !numbers("lbA", m, p.lbA) ||
         !numbers("ubA", m, p.ubA))
@@ -109,6 +110,9 @@ inline bool readProblems(std::istream& in, std::vector<RawProblem>& out, std::st
   return true;
 }
 
+// Element i of a raw vector; the fixed-size side counts in int (Eigen's index type).
+inline double rawAt(const std::vector<double>& v, int i) { return v[static_cast<std::size_t>(i)]; }
+
 // Copies a raw problem into a fixed-size one. N must match; unused rows become
 // (-inf, +inf) zero rows, unused cones are disabled, a smaller cone dimension is padded
 // with zero rows of F and zero entries of g (all exactly equivalent). False if it does
@@ -118,25 +122,25 @@ bool toProblem(const RawProblem& r, Problem<N, M, NC, CD>& p) {
   if (r.n != N || r.m > M || r.nc > NC || r.cd > CD) return false;
   p.reset();
   for (int i = 0; i < N; ++i) {
-    for (int j = 0; j < N; ++j) p.H(i, j) = r.H[i * N + j];
-    p.f(i) = r.f[i];
-    p.lb(i) = r.lb[i];
-    p.ub(i) = r.ub[i];
+    for (int j = 0; j < N; ++j) p.H(i, j) = rawAt(r.H, i * N + j);
+    p.f(i) = rawAt(r.f, i);
+    p.lb(i) = rawAt(r.lb, i);
+    p.ub(i) = rawAt(r.ub, i);
   }
   for (int k = 0; k < r.m; ++k) {
-    for (int j = 0; j < N; ++j) p.A(k, j) = r.A[k * N + j];
-    p.lbA(k) = r.lbA[k];
-    p.ubA(k) = r.ubA[k];
+    for (int j = 0; j < N; ++j) p.A(k, j) = rawAt(r.A, k * N + j);
+    p.lbA(k) = rawAt(r.lbA, k);
+    p.ubA(k) = rawAt(r.ubA, k);
   }
   for (int i = 0; i < r.nc; ++i) {
-    const RawCone& c = r.cones[i];
+    const RawCone& c = r.cones[static_cast<std::size_t>(i)];
     p.cones[i].enabled = c.enabled;
     p.cones[i].d = c.d;
     for (int k = 0; k < r.cd; ++k) {
-      for (int j = 0; j < N; ++j) p.cones[i].F(k, j) = c.F[k * N + j];
-      p.cones[i].g(k) = c.g[k];
+      for (int j = 0; j < N; ++j) p.cones[i].F(k, j) = rawAt(c.F, k * N + j);
+      p.cones[i].g(k) = rawAt(c.g, k);
     }
-    for (int j = 0; j < N; ++j) p.cones[i].c(j) = c.c[j];
+    for (int j = 0; j < N; ++j) p.cones[i].c(j) = rawAt(c.c, j);
   }
   return true;
 }
