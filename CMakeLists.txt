@@ -23,7 +23,7 @@ option(LWR_BUILD_TESTS "Build the tests (tests/<area>/) and register them with C
 option(LWR_BUILD_TOOLS "Build the host tools (tools/<name>/)" ON)
 # -Werror on the firmware and HAL targets (lwr::werror, cmake/Warnings.cmake); every other
 # target reports the same warnings without failing.
-option(LWR_WERROR "Warnings are errors in the firmware and HAL targets" OFF)
+option(LWR_WERROR "Warnings are errors in the firmware and HAL targets" ON)
 # Benchmarks are not tests (timings are not pass/fail): the sanitizer preset switches them
 # off to keep its CI build short; nothing CTest runs depends on them.
 option(LWR_BUILD_BENCHMARKS "Build the Google Benchmark binaries (host)" ON)
