@@ -118,8 +118,9 @@ TEST(QpOracle, MatchesCvxoptAndKkt) {
         continue;
       }
       double xs = 1.0, dx = 0.0;
-      for (int j = 0; j < kN; ++j) xs = std::max(xs, std::fabs(a.x[j]));
-      for (int j = 0; j < kN; ++j) dx = std::max(dx, std::fabs(s.x(j) - a.x[j]));
+      for (int j = 0; j < kN; ++j) xs = std::max(xs, std::fabs(a.x[static_cast<std::size_t>(j)]));
+      for (int j = 0; j < kN; ++j)
+        dx = std::max(dx, std::fabs(s.x(j) - a.x[static_cast<std::size_t>(j)]));
       const double dxr = dx / xs;
       const double dobj =
           std::fabs(s.objective - a.objective) / std::max(1.0, std::fabs(a.objective));
