@@ -35,7 +35,8 @@ std::uint64_t g_elapsed_counts = 0;
 
 std::uint64_t elapsedCounts() {
   const std::uint32_t raw = reg(kTimerValue);
-  g_elapsed_counts += static_cast<std::uint32_t>(g_last_raw - raw);  // down-counter, mod 2^32
+  // uint32_t is not promoted (int is 32-bit here): the difference wraps mod 2^32 itself.
+  g_elapsed_counts += g_last_raw - raw;  // down-counter, mod 2^32
   g_last_raw = raw;
   return g_elapsed_counts;
 }
@@ -83,12 +84,12 @@ std::size_t StackProbe::endBytes() const {
     ++p;
   }
   const auto deepest = reinterpret_cast<std::uintptr_t>(p);
-  return deepest < start_sp_ ? static_cast<std::size_t>(start_sp_ - deepest) : 0U;
+  return deepest < start_sp_ ? start_sp_ - deepest : 0U;  // uintptr_t is std::size_t here
 }
 
 std::size_t stackRegionBytes() {
-  return static_cast<std::size_t>(reinterpret_cast<std::uintptr_t>(__stack_top__) -
-                                  reinterpret_cast<std::uintptr_t>(__stack_bottom__));
+  return reinterpret_cast<std::uintptr_t>(__stack_top__) -
+         reinterpret_cast<std::uintptr_t>(__stack_bottom__);
 }
 
 std::size_t stackHighWaterBytes() {
@@ -96,8 +97,7 @@ std::size_t stackHighWaterBytes() {
   while (p < __stack_top__ && *p == kStackPaint) {
     ++p;
   }
-  return static_cast<std::size_t>(reinterpret_cast<std::uintptr_t>(__stack_top__) -
-                                  reinterpret_cast<std::uintptr_t>(p));
+  return reinterpret_cast<std::uintptr_t>(__stack_top__) - reinterpret_cast<std::uintptr_t>(p);
 }
 
 TimerTickSource::TimerTickSource(std::uint32_t period_us)
