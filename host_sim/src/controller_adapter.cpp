@@ -13,7 +13,7 @@ Vec6<double> vec6OrScalar(const TomlReader& r, const std::string& key, const Vec
   if (v.type == TomlValue::Type::kNumber) return Vec6<double>::Constant(v.number);
   const std::vector<double> x = r.numbers(key, 6);
   Vec6<double> out;
-  for (int i = 0; i < 6; ++i) out[i] = x[i];
+  for (int i = 0; i < 6; ++i) out[i] = x[static_cast<std::size_t>(i)];
   return out;
 }
 
@@ -77,8 +77,9 @@ ControllerSetup buildControllerSetup(const Scenario& sc) {
   if (r.has("brake_decel_rad_s2")) {
     const std::vector<double> a = r.numbers("brake_decel_rad_s2", 7);
     for (int i = 0; i < 7; ++i) {
-      if (!(a[i] > 0.0)) r.fail("brake_decel_rad_s2", "must be > 0");
-      c.limits.brake_decel_rad_s2[i] = a[i];
+      const double decel_rad_s2 = a[static_cast<std::size_t>(i)];
+      if (!(decel_rad_s2 > 0.0)) r.fail("brake_decel_rad_s2", "must be > 0");
+      c.limits.brake_decel_rad_s2[i] = decel_rad_s2;
     }
   }
   // Time scaling (reference governor): on by default where the energy constraint is on.
@@ -102,9 +103,10 @@ ControllerSetup buildControllerSetup(const Scenario& sc) {
   const TrajectorySpec& ts = sc.trajectory;
   tp.num_waypoints = static_cast<int>(ts.waypoints.size());
   for (int i = 0; i < tp.num_waypoints; ++i) {
-    tp.position_m[i] = ts.waypoints[i].position_m;
-    tp.rotation[i] = ts.waypoints[i].R;
-    tp.segment_duration_s[i] = ts.segment_duration_s[i];
+    const auto k = static_cast<std::size_t>(i);
+    tp.position_m[i] = ts.waypoints[k].position_m;
+    tp.rotation[i] = ts.waypoints[k].R;
+    tp.segment_duration_s[i] = ts.segment_duration_s[k];
   }
   tp.dwell_s = ts.dwell_s;
   tp.approach_duration_s = ts.approach_duration_s;
@@ -120,7 +122,7 @@ ArmGeometry armGeometryFor(const control::ControllerConfig& cfg, const UrdfChain
       CapsuleSpec c;
       c.link = i;
       c.p0_m = Eigen::Vector3d::Zero();
-      c.p1_m = chain.joints[i].origin_xyz_m;
+      c.p1_m = chain.joints[static_cast<std::size_t>(i)].origin_xyz_m;
       c.radius_m = link_radius_m;
       g.capsules.push_back(c);
     }
