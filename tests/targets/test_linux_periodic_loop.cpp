@@ -126,7 +126,7 @@ TEST(LinuxPeriodicLoop, ConsecutiveOverrunsRaiseTheNamedFault) {
   Script s;
   s.clock = &clock;
   s.step_ns.assign(30, 100'000);
-  for (int k = 5; k < 8; ++k) s.step_ns[k] = 1'200'000;  // three overruns in a row
+  for (std::size_t k = 5; k < 8; ++k) s.step_ns[k] = 1'200'000;  // three overruns in a row
   rt::LoopConfig config;
   config.max_ticks = 30;
   config.overrun_fault_threshold = 3;
@@ -146,7 +146,7 @@ TEST(LinuxPeriodicLoop, FaultIsReportedToTheStepWhenNotStopping) {
   Script s;
   s.clock = &clock;
   s.step_ns.assign(10, 100'000);
-  for (int k = 2; k < 6; ++k) s.step_ns[k] = 1'500'000;
+  for (std::size_t k = 2; k < 6; ++k) s.step_ns[k] = 1'500'000;
   rt::LoopConfig config;
   config.max_ticks = 10;
   config.overrun_fault_threshold = 2;
