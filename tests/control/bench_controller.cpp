@@ -82,7 +82,8 @@ void closedLoop(benchmark::State& state, EnergyVariant variant) {
   std::vector<double> sorted = ns;
   std::sort(sorted.begin(), sorted.end());
   const auto pct = [&](double p) {
-    return sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(p * sorted.size()))];
+    return sorted[std::min(sorted.size() - 1,
+                           static_cast<std::size_t>(p * static_cast<double>(sorted.size())))];
   };
   state.counters["median_us"] = pct(0.5) * 1e-3;
   state.counters["p99_us"] = pct(0.99) * 1e-3;
@@ -118,7 +119,7 @@ BENCHMARK_CAPTURE(closedLoop, no_constraint, EnergyVariant::kNone)
     ->Unit(benchmark::kMillisecond);
 
 // Short run for instruction counting (repeatable on a noisy machine):
-//   valgrind --tool=callgrind --toggle-collect='lwr::control::Controller::step*' \
+//   valgrind --tool=callgrind --toggle-collect='lwr::control::Controller::step*'
 //     bench_controller --benchmark_filter=short
 BENCHMARK_CAPTURE(closedLoop, short_signed_directional, EnergyVariant::kSignedDirectional)
     ->Arg(5000)

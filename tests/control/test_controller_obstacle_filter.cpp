@@ -146,8 +146,9 @@ TEST(ControllerObstacleFilter, NoisySensorDistanceBelowTruthAndSmoothNormal) {
       rf.ticks, rf.used_above_true, rp.used_above_true, rp.ticks, rn.used_above_true, rn.ticks,
       rf.max_dn, rp.max_dn);
   ASSERT_GT(rf.ticks, 1000);
-  EXPECT_LT(static_cast<double>(rf.used_above_true) / rf.ticks, 0.01) << rf.used_above_true;
-  EXPECT_GT(static_cast<double>(rn.used_above_true) / rn.ticks, 0.3);
+  EXPECT_LT(static_cast<double>(rf.used_above_true) / static_cast<double>(rf.ticks), 0.01)
+      << rf.used_above_true;
+  EXPECT_GT(static_cast<double>(rn.used_above_true) / static_cast<double>(rn.ticks), 0.3);
   EXPECT_LT(rf.max_dn, 0.2 * rp.max_dn) << rf.max_dn << " vs " << rp.max_dn;
   EXPECT_GT(rf.max_dn, 0.0);
 }
