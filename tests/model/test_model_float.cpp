@@ -58,7 +58,7 @@ TEST(ModelFloat, AgreesWithDoubleWithinSinglePrecision) {
     float m_f = 0;
     ASSERT_EQ(equivalentMass(dd, Jc, m_d), Status::kOk);
     ASSERT_EQ(equivalentMass(df, Row7<float>(Jc.cast<float>()), m_f), Status::kOk);
-    w_meq = std::max(w_meq, std::abs(m_f - m_d) / m_d);
+    w_meq = std::max(w_meq, std::abs(static_cast<double>(m_f) - m_d) / m_d);
     Vec7<double> tau_d;
     Vec7<float> tau_f;
     ASSERT_EQ(rnea(md, dd, q, qd, qdd, tau_d), Status::kOk);
