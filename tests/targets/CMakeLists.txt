@@ -172,15 +172,18 @@ foreach(_t target_replay_hunt target_replay_random)
     set_tests_properties(${_t} PROPERTIES FIXTURES_REQUIRED replay_hunt)
   endif()
 endforeach()
-# Known to fail on the Cortex-M7 today (docs/targets.md §4 "Open defects"): the hunted
-# worst step is above the 320 000-instruction budget, and on the random pack sin, cos and
-# hypot of newlib and glibc differ in the last bit, which moves a cone multiplier search
-# across its round cap (status word and fault flags differ on 2 of 10 002 ticks). Label
-# "open_defect": scripts/run_tests.sh leaves them out unless LWR_RUN_OPEN_DEFECTS=1, and
-# says so; ctest runs them as any other test.
+# Known to fail today (docs/targets.md §4 "Open defects"): on the Cortex-M7 the hunted
+# worst step is above the 320 000-instruction budget; on both boards the random pack's
+# sin, cos and hypot (newlib on the M7, aarch64 glibc, x86-64 glibc) differ from the
+# host's in the last bit, which moves a cone multiplier search across its round cap
+# (status word and fault flags differ on 2 of 10 002 ticks). Label "open_defect":
+# scripts/run_tests.sh leaves them out unless LWR_RUN_OPEN_DEFECTS=1, and says so; ctest
+# runs them as any other test.
 if(LWR_PLATFORM STREQUAL "cortex_m7")
-  set_tests_properties(target_replay_hunt target_replay_random PROPERTIES
-    LABELS "targets;replay;budget;open_defect")
+  set_tests_properties(target_replay_hunt PROPERTIES LABELS "targets;replay;budget;open_defect")
+endif()
+if(NOT LWR_PLATFORM STREQUAL "host")
+  set_tests_properties(target_replay_random PROPERTIES LABELS "targets;replay;budget;open_defect")
 endif()
 
 # Frozen behaviour: packs recorded once (tests/targets/golden/README.md) and committed, so
