@@ -293,6 +293,17 @@ Args readArgs(int argc, char** argv) {
 }
 
 // A simulator trace: one pack, coverage requirements of the scenario.
+
+// Same outputs as the recording host: torques within kRelTolerance, status words and fault
+// flags exactly (and every torque bit for bit where the build expects it).
+void checkEquivalence(const Totals& t) {
+  LWR_TT_CHECK(t.max_rel <= kRelTolerance);
+  LWR_TT_CHECK(t.status_mismatch == 0U);
+  LWR_TT_CHECK(t.fault_mismatch == 0U);
+#if defined(LWR_REPLAY_EXPECT_BITWISE)
+  LWR_TT_CHECK(t.bitwise_equal == t.ticks);
+#endif
+}
 int replayTrace(File f, const Args& a) {
   const int min_binding = a.words[0] != nullptr ? parseCount(a.words[0]) : 0;
   const bool require_stop = a.words[1] != nullptr && std::strcmp(a.words[1], "stop") == 0;
@@ -311,12 +322,7 @@ int replayTrace(File f, const Args& a) {
     LWR_TT_CHECK(t.min_d_m >= g_cfg.energy.d_safe_m - 0.002);
   }
   LWR_TT_CHECK(t.ticks >= 2000U);  // >= 2 s of the scenario
-  LWR_TT_CHECK(t.max_rel <= kRelTolerance);
-  LWR_TT_CHECK(t.status_mismatch == 0U);
-  LWR_TT_CHECK(t.fault_mismatch == 0U);
-#if defined(LWR_REPLAY_EXPECT_BITWISE)
-  LWR_TT_CHECK(t.bitwise_equal == t.ticks);
-#endif
+  checkEquivalence(t);
 #if defined(LWR_TARGET_CORTEX_M7)
   reportInstructions(t);
   LWR_TT_CHECK(t.max_instructions <= kBudgetInstructions);
@@ -343,12 +349,7 @@ int replayBundle(File f, const Args& a) {
   lwr::tt::metricUint("replay_packs", packs);
   reportTotals(t);
   LWR_TT_CHECK(packs == head[1] && packs > 0U);
-  LWR_TT_CHECK(t.max_rel <= kRelTolerance);
-  LWR_TT_CHECK(t.status_mismatch == 0U);
-  LWR_TT_CHECK(t.fault_mismatch == 0U);
-#if defined(LWR_REPLAY_EXPECT_BITWISE)
-  LWR_TT_CHECK(t.bitwise_equal == t.ticks);
-#endif
+  checkEquivalence(t);
 #if defined(LWR_TARGET_CORTEX_M7)
   reportInstructions(t);
   if (budget) LWR_TT_CHECK(t.max_instructions <= kBudgetInstructions);
