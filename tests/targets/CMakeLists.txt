@@ -148,9 +148,9 @@ endforeach()
 # (random.bundle) into LWR_REPLAY_DIR with its own outputs. Every configuration replays
 # both: the host bit for bit, the cross builds within the replay tolerance, and the M7
 # image fails when a hunted step exceeds 320 000 instructions. CI searches
-# LWR_BUDGET_SEARCH_CANDIDATES candidates; a deep manual run:
-#   budget_search DIR --candidates 200000
-set(LWR_BUDGET_SEARCH_CANDIDATES 20000 CACHE STRING "Candidates of the budget hunt in CTest")
+# LWR_BUDGET_SEARCH_CANDIDATES candidates (about 6 s in a Release build); a deep manual
+# run: budget_search DIR --candidates 400000
+set(LWR_BUDGET_SEARCH_CANDIDATES 100000 CACHE STRING "Candidates of the budget hunt in CTest")
 if(LWR_PLATFORM STREQUAL "host")
   add_executable(budget_search budget_search.cpp)
   target_link_libraries(budget_search PRIVATE lwr::firmware lwr::firmware_options)
@@ -172,16 +172,12 @@ foreach(_t target_replay_hunt target_replay_random)
     set_tests_properties(${_t} PROPERTIES FIXTURES_REQUIRED replay_hunt)
   endif()
 endforeach()
-# Known to fail today (docs/targets.md §4 "Open defects"): on the Cortex-M7 the hunted
-# worst step is above the 320 000-instruction budget; on both boards the random pack's
+# Known to fail today (docs/targets.md §4 "Open defects"): on both boards the random pack's
 # sin, cos and hypot (newlib on the M7, aarch64 glibc, x86-64 glibc) differ from the
 # host's in the last bit, which moves a cone multiplier search across its round cap
 # (status word and fault flags differ on 2 of 10 002 ticks). Label "open_defect":
 # scripts/run_tests.sh leaves them out unless LWR_RUN_OPEN_DEFECTS=1, and says so; ctest
 # runs them as any other test.
-if(LWR_PLATFORM STREQUAL "cortex_m7")
-  set_tests_properties(target_replay_hunt PROPERTIES LABELS "targets;replay;budget;open_defect")
-endif()
 if(NOT LWR_PLATFORM STREQUAL "host")
   set_tests_properties(target_replay_random PROPERTIES LABELS "targets;replay;budget;open_defect")
 endif()

@@ -11,16 +11,23 @@ namespace lwr::qp {
 extern template SolveStatus solve<7, 8, 1, 7>(const Problem<7, 8, 1, 7>&, Workspace<7, 8, 1, 7>&,
                                               Solution<7, 8, 1, 7>&, const Settings&);
 
-// Solver settings of the controller's tick. The c = 0 cone multiplier search (point and
-// kinetic cones) is limited to kControllerMultiplierRounds evaluations of x(nu), about
-// 11 000 Cortex-M7 instructions each (Hessian from F^T F, Cholesky, working-set rebuild;
-// docs/targets.md): the hunted worst tick then stays below the 320 000-instruction budget.
-// A search stopped there returns kIterationLimit with its best feasible point, which the
-// controller checks against every hard constraint before use (else it brakes).
-inline constexpr int kControllerMultiplierRounds = 10;
+// Solver settings of the controller's tick: every phase of the tracking solve has a cap, so
+// that the worst tick is the one that reaches all of them (docs/targets.md §4, "Step budget").
+// Measured on the Cortex-M7 (instructions, regression over hunted ticks): ~33 000 outside the
+// solver, ~19 000 per evaluation x(nu) of the c = 0 cone multiplier search (H + 2 nu F^T F,
+// Cholesky, working-set rebuild, cone assessment), ~600 per active-set step of the tracking
+// solve, ~1 700 per step of the retreat solve (controller_select.cpp). With 6 rounds, 48
+// tracking steps and the retreat's 42 steps the hunted worst tick is ~275 000 of the
+// 320 000 budget. Closed-loop runs of C, D and E with either cone variant never needed more
+// than 6 rounds nor 19 steps (their logs are the same with 10 rounds).
+// A solve stopped at a cap returns kIterationLimit with its best feasible point (if any),
+// which the controller checks against every hard constraint before use (else it brakes).
+inline constexpr int kControllerMultiplierRounds = 6;
+inline constexpr int kControllerMaxActiveSetSteps = 48;
 inline Settings controllerSettings() {
   Settings s;
   s.max_multiplier_rounds = kControllerMultiplierRounds;
+  s.max_iterations = kControllerMaxActiveSetSteps;
   return s;
 }
 
