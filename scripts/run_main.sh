@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The main job (README): installs dependencies, builds the host preset, runs the paper's
-# scenarios A, A', B, C, D, E in the ODE simulator and writes the report.
+# The main job (README): installs dependencies, builds the simulator only (preset "main":
+# no tests, tools or benchmarks), runs the paper's scenarios A, A', B, C, D, E in the ODE
+# simulator, one at a time with a progress line each, and writes the report.
 #   bash scripts/run_main.sh [REPORT_DIR]      (default ./report)
 # REPORT_DIR/<case>/{log.csv,summary.json} per scenario, REPORT_DIR/summary.md (table,
 # expectations, figures) and REPORT_DIR/*.png. Exit code non-zero if a step fails.
@@ -10,12 +11,20 @@ out="${1:-./report}"
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"
 cd "$root"
+started=$(date +%s)
+progress() { echo "run_main: [$(($(date +%s) - started)) s] $*"; }
+progress "installing dependencies"
 bash scripts/install_deps.sh
 JOBS=${JOBS:-$(nproc)}
-cmake --preset host
-cmake --build --preset host -j"$JOBS"
-./build/host/host_sim/lwr_sim run \
-  scenarios/A.toml scenarios/A_prime.toml scenarios/B.toml scenarios/C.toml \
-  scenarios/D.toml scenarios/E.toml --out "$out"
+progress "building the simulator (build/main/host_sim/lwr_sim)"
+cmake --preset main > /dev/null
+cmake --build --preset main -j"$JOBS"
+scenarios=(A A_prime B C D E)
+for i in "${!scenarios[@]}"; do
+  sc=${scenarios[$i]}
+  progress "scenario $sc ($((i + 1)) of ${#scenarios[@]})"
+  ./build/main/host_sim/lwr_sim run "scenarios/$sc.toml" --out "$out"
+done
+progress "report"
 /usr/bin/python3 tools/report/make_report.py "$out" --out "$out"
-echo "run_main: report in $out/summary.md"
+progress "done: report in $out/summary.md"
