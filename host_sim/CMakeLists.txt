@@ -2,6 +2,7 @@
 #   lwr::sim_core    the plant: URDF, ODE world, scenario files (no firmware)
 #   lwr::sim         the simulator's HAL backend, the controller adapter and the runner
 #   lwr::sim_faults  fault injection on the HAL messages and the plant (faults/)
+#   lwr::cli         strict parsing of the host tools' numeric flags (cli/, header only)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 find_package(tinyxml2 REQUIRED)
@@ -32,8 +33,13 @@ add_library(lwr_sim STATIC
 add_library(lwr::sim ALIAS lwr_sim)
 target_link_libraries(lwr_sim PUBLIC lwr::sim_core lwr::interfaces lwr::firmware)
 
+# Strict parsing of numeric command-line flags, shared by the host tools (header only).
+add_library(lwr_cli INTERFACE)
+add_library(lwr::cli ALIAS lwr_cli)
+target_include_directories(lwr_cli INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/cli/include)
+
 add_executable(lwr_sim_cli src/main.cpp)
 set_target_properties(lwr_sim_cli PROPERTIES OUTPUT_NAME lwr_sim)
-target_link_libraries(lwr_sim_cli PRIVATE lwr::sim)
+target_link_libraries(lwr_sim_cli PRIVATE lwr::sim lwr::cli)
 
 add_subdirectory(faults)

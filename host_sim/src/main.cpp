@@ -8,14 +8,38 @@
 #include <string>
 #include <vector>
 
+#include "lwr/cli/numbers.hpp"
 #include "lwr/sim/runner.hpp"
 
 namespace {
 
+constexpr const char* kUsage =
+    "usage: lwr_sim run FILE... [--out DIR] [--replay] [--no-csv] [--duration S]\n"
+    "       lwr_sim check FILE...\n"
+    "       lwr_sim --help\n";
+
+// Full option list (docs/scenarios.md describes the scenario files and the outputs).
+int help() {
+  std::printf(
+      "%s\n"
+      "lwr_sim runs scenario files (TOML, docs/scenarios.md) in the ODE simulator with the\n"
+      "firmware controller in the loop, prints one summary row per scenario and writes\n"
+      "DIR/<case>/log.csv (one row per tick) and DIR/<case>/summary.json.\n\n"
+      "  run FILE...      run the scenarios (several files run one after the other)\n"
+      "  check FILE...    parse and validate the files only, run nothing\n"
+      "  --out DIR        output directory (default: none, nothing is written)\n"
+      "  --replay         also write DIR/<case>/replay.txt (controller inputs and outputs\n"
+      "                   of every tick, for the replay packs of docs/targets.md)\n"
+      "  --no-csv         do not write log.csv\n"
+      "  --duration S     run S seconds instead of the file's duration (0 < S <= 86400)\n"
+      "  --help           this text\n"
+      "Exit status: 0 ok, 1 a scenario failed to load or run, 2 bad command line.\n",
+      kUsage);
+  return 0;
+}
+
 int usage() {
-  std::fprintf(stderr,
-               "usage: lwr_sim run FILE... [--out DIR] [--replay] [--no-csv] [--duration S]\n"
-               "       lwr_sim check FILE...\n");
+  std::fprintf(stderr, "%s", kUsage);
   return 2;
 }
 
@@ -52,6 +76,8 @@ void printRow(const lwr::sim::RunResult& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0))
+    return help();
   if (argc < 3) return usage();
   const std::string cmd = argv[1];
   std::vector<std::string> files;
@@ -65,7 +91,12 @@ int main(int argc, char** argv) {
     } else if (a == "--no-csv") {
       opt.write_csv = false;
     } else if (a == "--duration" && i + 1 < argc) {
-      opt.duration_override_s = std::atof(argv[++i]);
+      if (!lwr::cli::parseDouble(argv[++i], 1e-3, 86400.0, opt.duration_override_s)) {
+        lwr::cli::reportBadNumber("lwr_sim", "--duration", argv[i], 1e-3, 86400.0);
+        return 2;
+      }
+    } else if (a == "--help" || a == "-h") {
+      return help();
     } else if (!a.empty() && a[0] == '-') {
       return usage();
     } else {

@@ -153,7 +153,7 @@ endforeach()
 set(LWR_BUDGET_SEARCH_CANDIDATES 100000 CACHE STRING "Candidates of the budget hunt in CTest")
 if(LWR_PLATFORM STREQUAL "host")
   add_executable(budget_search budget_search.cpp)
-  target_link_libraries(budget_search PRIVATE lwr::firmware lwr::firmware_options)
+  target_link_libraries(budget_search PRIVATE lwr::firmware lwr::firmware_options lwr::cli)
   target_include_directories(budget_search PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME budget_search_record
     COMMAND sh -c "mkdir -p ${LWR_REPLAY_DIR} && $<TARGET_FILE:budget_search> ${LWR_REPLAY_DIR} --candidates ${LWR_BUDGET_SEARCH_CANDIDATES}")

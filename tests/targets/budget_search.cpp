@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "controller_setup.hpp"
+#include "lwr/cli/numbers.hpp"
 #include "replay_format.hpp"
 #include "target_fixtures.hpp"
 
@@ -435,37 +436,71 @@ struct Options {
   std::uint64_t seed = 17;
 };
 
-bool parse(int argc, char** argv, Options& o) {
-  if (argc < 2) return false;
+constexpr const char* kUsage =
+    "usage: budget_search OUT_DIR [--candidates N] [--keep N] [--seed S] [--random-ticks N]\n";
+
+void printHelp() {
+  std::printf(
+      "%s\n"
+      "Worst-case hunt for the step budget (docs/targets.md §4 \"Step budget\"): scores 1-5 tick\n"
+      "input sequences by solver effort on the host (random, then mutation of the worst) and\n"
+      "writes OUT_DIR/hunt.bundle (the worst KEEP sequences) and OUT_DIR/random.bundle\n"
+      "(random sequences, at least RANDOM_TICKS ticks) with the host's outputs, for\n"
+      "target_replay on the boards.\n\n"
+      "  --candidates N    sequences scored (default 20000; 1 <= N <= 1e9)\n"
+      "  --keep N          worst sequences kept (default 200; 1 <= N <= 100000)\n"
+      "  --seed S          seed of the search (default 17; 0 <= S <= 2^62)\n"
+      "  --random-ticks N  ticks of the random bundle (default 10000; 1 <= N <= 1e7)\n"
+      "  --help            this text\n",
+      kUsage);
+}
+
+struct NumericFlag {
+  const char* name;
+  long lo, hi;
+  long* value;
+};
+
+// 0: usable; 1: --help printed; 2: bad command line (message printed).
+int parse(int argc, char** argv, Options& o) {
+  if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    printHelp();
+    return 1;
+  }
+  if (argc < 2 || argv[1][0] == '-' || (argc % 2) != 0) {
+    std::fprintf(stderr, "%s", kUsage);
+    return 2;
+  }
   o.out_dir = argv[1];
+  long seed = static_cast<long>(o.seed);
+  const NumericFlag flags[] = {{"--candidates", 1, 1000000000L, &o.candidates},
+                               {"--keep", 1, 100000, &o.keep},
+                               {"--seed", 0, 1L << 62, &seed},
+                               {"--random-ticks", 1, 10000000L, &o.random_ticks}};
   for (int i = 2; i + 1 < argc; i += 2) {
-    const long v = std::strtol(argv[i + 1], nullptr, 10);
-    if (v <= 0) return false;
-    if (std::strcmp(argv[i], "--candidates") == 0) {
-      o.candidates = v;
-    } else if (std::strcmp(argv[i], "--keep") == 0) {
-      o.keep = v;
-    } else if (std::strcmp(argv[i], "--seed") == 0) {
-      o.seed = static_cast<std::uint64_t>(v);
-    } else if (std::strcmp(argv[i], "--random-ticks") == 0) {
-      o.random_ticks = v;
-    } else {
-      return false;
+    const NumericFlag* f = nullptr;
+    for (const NumericFlag& c : flags)
+      if (std::strcmp(argv[i], c.name) == 0) f = &c;
+    if (f == nullptr) {
+      std::fprintf(stderr, "budget_search: unknown argument %s (--help lists the options)\n",
+                   argv[i]);
+      return 2;
+    }
+    if (!lwr::cli::parseLong(argv[i + 1], f->lo, f->hi, *f->value)) {
+      lwr::cli::reportBadNumber("budget_search", f->name, argv[i + 1], static_cast<double>(f->lo),
+                                static_cast<double>(f->hi));
+      return 2;
     }
   }
-  return (argc % 2) == 0;
+  o.seed = static_cast<std::uint64_t>(seed);
+  return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   Options o;
-  if (!parse(argc, argv, o)) {
-    std::fprintf(stderr,
-                 "usage: %s OUT_DIR [--candidates N] [--keep N] [--seed S] [--random-ticks N]\n",
-                 argv[0]);
-    return 2;
-  }
+  if (const int rc = parse(argc, argv, o); rc != 0) return rc == 1 ? 0 : 2;
   const control::TrajectoryParams traj = makeTrajectory();
   tgt::Rng rng(o.seed);
   Pool pool(static_cast<std::size_t>(o.keep));

@@ -12,4 +12,4 @@ target_include_directories(lwr_fault_campaign_lib PUBLIC ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(lwr_fault_campaign_lib PUBLIC lwr::sim lwr::sim_faults lwr::firmware)
 
 add_executable(lwr_fault_campaign main.cpp)
-target_link_libraries(lwr_fault_campaign PRIVATE lwr::fault_campaign)
+target_link_libraries(lwr_fault_campaign PRIVATE lwr::fault_campaign lwr::cli)

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "campaign.hpp"
+#include "lwr/cli/numbers.hpp"
 
 namespace {
 
@@ -28,7 +29,28 @@ struct Options {
   std::vector<std::string> merge;
 };
 
-// Returns 0 when the arguments are usable, else the exit code (2).
+constexpr double kMaxDurationS = 86400.0;
+
+void printHelp() {
+  std::printf(
+      "usage: lwr_fault_campaign [--out DIR] [--scenarios DIR] [--shard I/N] [--filter SUBSTR]\n"
+      "                          [--duration S] [--list]\n"
+      "       lwr_fault_campaign --merge A.csv B.csv ... [--out DIR]\n\n"
+      "Runs the fault matrix (scenarios x faults with fixed seeds, docs/reliability.md §3) in\n"
+      "the ODE simulator and writes DIR/campaign.csv and DIR/campaign.md; prints one line per\n"
+      "run and every row that fails its pass criterion.\n\n"
+      "  --out DIR        output directory (default fault_campaign_out)\n"
+      "  --scenarios DIR  directory of the scenario files (default: the source tree's)\n"
+      "  --shard I/N      run every N-th run of the matrix starting at run I (0 <= I < N)\n"
+      "  --filter SUBSTR  only runs whose scenario/fault id contains SUBSTR (baselines kept)\n"
+      "  --duration S     run S seconds instead of each run's duration (0 < S <= 86400)\n"
+      "  --list           print the selected runs and exit\n"
+      "  --merge CSV...   merge the campaign.csv files of several shards into DIR\n"
+      "  --help           this text\n"
+      "Exit status: 0 every row passes, 1 a row fails, 2 bad command line or input.\n");
+}
+
+// Returns 0 when the arguments are usable, else the exit code (2); -1 after --help.
 int parseArgs(int argc, char** argv, Options& o) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -46,7 +68,12 @@ int parseArgs(int argc, char** argv, Options& o) {
     } else if (a == "--filter") {
       o.filter = next();
     } else if (a == "--duration") {
-      o.duration = std::atof(next().c_str());
+      const std::string v = next();
+      if (!lwr::cli::parseDouble(v.c_str(), 1e-3, kMaxDurationS, o.duration)) {
+        lwr::cli::reportBadNumber("lwr_fault_campaign", "--duration", v.c_str(), 1e-3,
+                                  kMaxDurationS);
+        return 2;
+      }
     } else if (a == "--shard") {
       const std::string s = next();
       if (std::sscanf(s.c_str(), "%d/%d", &o.shard, &o.nshards) != 2 || o.nshards < 1 ||
@@ -58,8 +85,12 @@ int parseArgs(int argc, char** argv, Options& o) {
       o.list = true;
     } else if (a == "--merge") {
       while (i + 1 < argc && argv[i + 1][0] != '-') o.merge.push_back(argv[++i]);
+    } else if (a == "--help" || a == "-h") {
+      printHelp();
+      return -1;
     } else {
-      std::fprintf(stderr, "unknown argument %s (see the header of main.cpp)\n", a.c_str());
+      std::fprintf(stderr, "lwr_fault_campaign: unknown argument %s (--help lists the options)\n",
+                   a.c_str());
       return 2;
     }
   }
@@ -118,7 +149,7 @@ int writeAndCheck(std::vector<c::RunRow>& rows, const std::string& out) {
 
 int main(int argc, char** argv) {
   Options o;
-  if (const int rc = parseArgs(argc, argv, o); rc != 0) return rc;
+  if (const int rc = parseArgs(argc, argv, o); rc != 0) return rc < 0 ? 0 : rc;
   try {
     std::vector<c::RunRow> rows;
     if (!o.merge.empty()) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "lwr/cli/numbers.hpp"
 #include "lwr/qp/solver.hpp"
 #include "qp_text_reader.hpp"
 
@@ -63,11 +64,28 @@ bool dispatch(const RawProblem& r, const lwr::qp::Settings& st, int repeat) {
   }
 }
 
+constexpr long kMaxRepeat = 1000000;
+
+int help() {
+  std::printf(
+      "usage: qp_solve FILE [--cold] [--repeat K]\n\n"
+      "Solves every QP of FILE (the text format of docs/qp_file_format.md) in order with one\n"
+      "workspace and prints status, iterations, objective, solution and multipliers.\n\n"
+      "  --cold        no warm start from the previous problem\n"
+      "  --repeat K    solve each problem K times (1 <= K <= 1000000), for timing\n"
+      "  --help        this text\n"
+      "Exit status: 0 every problem solved, 1 a problem failed, 2 bad command line or file.\n");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0))
+    return help();
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s FILE [--cold] [--repeat K]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s FILE [--cold] [--repeat K] (--help lists the options)\n",
+                 argv[0]);
     return 2;
   }
   lwr::qp::Settings st;
@@ -76,10 +94,15 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--cold") == 0) {
       st.warm_start = false;
     } else if (std::strcmp(argv[i], "--repeat") == 0 && i + 1 < argc) {
-      repeat = std::atoi(argv[++i]);
-      if (repeat < 1) repeat = 1;
+      long k = 0;
+      if (!lwr::cli::parseLong(argv[++i], 1, kMaxRepeat, k)) {
+        lwr::cli::reportBadNumber("qp_solve", "--repeat", argv[i], 1.0,
+                                  static_cast<double>(kMaxRepeat));
+        return 2;
+      }
+      repeat = static_cast<int>(k);
     } else {
-      std::fprintf(stderr, "unknown argument %s\n", argv[i]);
+      std::fprintf(stderr, "qp_solve: unknown argument %s (--help lists the options)\n", argv[i]);
       return 2;
     }
   }

@@ -1,0 +1,48 @@
+# Command lines of the host tools (label "cli"): --help lists the options and exits 0; a
+# numeric flag that does not parse, is not finite or is out of range is an error naming
+# the flag, exit status 2 (README "Command-line tools").
+if(NOT LWR_PLATFORM STREQUAL "host")
+  return()
+endif()
+
+lwr_add_gtest(NAME cli_numbers_test SOURCES test_numbers.cpp LIBS lwr::cli LABELS cli)
+
+set(_lwr_expect sh ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.sh)
+# budget_search is defined by tests/targets (host); the others by host_sim/ and tools/.
+set(_lwr_cli_tools lwr_sim_cli budget_search)
+if(LWR_BUILD_TOOLS)
+  list(APPEND _lwr_cli_tools lwr_fault_campaign qp_solve)
+endif()
+foreach(_tool IN LISTS _lwr_cli_tools)
+  add_test(NAME cli_${_tool}_help COMMAND ${_lwr_expect} 0 "usage: .*" $<TARGET_FILE:${_tool}> --help)
+  set_tests_properties(cli_${_tool}_help PROPERTIES LABELS cli)
+endforeach()
+
+set(_lwr_scenario ${LWR_ROOT}/scenarios/A.toml)
+set(_lwr_bad_numbers "abc" "2s" "nan" "inf" "1e999" "-1" "0")
+set(_k 0)
+foreach(_bad IN LISTS _lwr_bad_numbers)
+  math(EXPR _k "${_k} + 1")
+  add_test(NAME cli_lwr_sim_bad_duration_${_k} COMMAND ${_lwr_expect} 2 "--duration: '.*' is not a number"
+    $<TARGET_FILE:lwr_sim_cli> run ${_lwr_scenario} --duration ${_bad})
+  set_tests_properties(cli_lwr_sim_bad_duration_${_k} PROPERTIES LABELS cli)
+  if(LWR_BUILD_TOOLS)
+    add_test(NAME cli_lwr_fault_campaign_bad_duration_${_k}
+      COMMAND ${_lwr_expect} 2 "--duration: '.*' is not a number"
+        $<TARGET_FILE:lwr_fault_campaign> --list --duration ${_bad})
+    add_test(NAME cli_qp_solve_bad_repeat_${_k} COMMAND ${_lwr_expect} 2 "--repeat: '.*' is not a number"
+      $<TARGET_FILE:qp_solve> ${LWR_ROOT}/tools/qp_solve/example.qp --repeat ${_bad})
+    set_tests_properties(cli_lwr_fault_campaign_bad_duration_${_k} cli_qp_solve_bad_repeat_${_k}
+      PROPERTIES LABELS cli)
+  endif()
+  add_test(NAME cli_budget_search_bad_candidates_${_k}
+    COMMAND ${_lwr_expect} 2 "--candidates: '.*' is not a number"
+      $<TARGET_FILE:budget_search> ${CMAKE_CURRENT_BINARY_DIR}/unused --candidates ${_bad})
+  set_tests_properties(cli_budget_search_bad_candidates_${_k} PROPERTIES LABELS cli)
+endforeach()
+if(LWR_BUILD_TOOLS)
+  add_test(NAME cli_lwr_fault_campaign_unknown_flag
+    COMMAND ${_lwr_expect} 2 "unknown argument --bogus [(]--help lists the options[)]"
+      $<TARGET_FILE:lwr_fault_campaign> --bogus)
+  set_tests_properties(cli_lwr_fault_campaign_unknown_flag PROPERTIES LABELS cli)
+endif()
