@@ -11,7 +11,8 @@ add_library(lwr_sim_core STATIC
   src/urdf.cpp
   src/ode_world.cpp
   src/toml_subset.cpp
-  src/scenario.cpp)
+  src/scenario.cpp
+  src/durable_file.cpp)
 add_library(lwr::sim_core ALIAS lwr_sim_core)
 target_include_directories(lwr_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(lwr_sim_core SYSTEM PUBLIC ${LWR_EIGEN_INCLUDE_DIR})

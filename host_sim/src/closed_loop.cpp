@@ -25,10 +25,13 @@ std::uint32_t ClosedLoop::dropInputs() {
 }
 
 ClosedLoopResult ClosedLoop::run(long n_ticks, double dt_s,
-                                 const std::vector<TickObserver*>& observers) {
+                                 const std::vector<TickObserver*>& observers,
+                                 const volatile std::sig_atomic_t* stop_request) {
   ClosedLoopResult result;
   std::uint32_t missed_deadlines = 0;  // consecutive skipped steps before this tick
-  for (long k = 0; k < n_ticks; ++k) {
+  long k = 0;
+  for (; k < n_ticks; ++k) {
+    if (stop_request != nullptr && *stop_request != 0) break;
     const double t = static_cast<double>(k) * dt_s;
     std::uint32_t faults = app::kAppFaultNone;
     bool stepped = false;
@@ -50,7 +53,7 @@ ClosedLoopResult ClosedLoop::run(long n_ticks, double dt_s,
     plant_.advance();
     for (TickObserver* o : observers) o->afterAdvance(view);
   }
-  result.ticks = n_ticks;
+  result.ticks = k;
   result.final_state = app_.state();
   return result;
 }

@@ -2,6 +2,7 @@
 //   lwr_sim run FILE... [--out DIR] [--replay] [--no-csv] [--duration S]
 //   lwr_sim check FILE...        parse and validate only
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -12,6 +13,19 @@
 #include "lwr/sim/runner.hpp"
 
 namespace {
+
+// SIGINT / SIGTERM: the running scenario ends at its next tick and writes its summary with
+// "complete": false; the scenarios after it are not started (exit status 128 + signal).
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void requestStop(int sig) { g_stop_signal = sig; }
+
+void installStopHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = requestStop;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
 
 constexpr const char* kUsage =
     "usage: lwr_sim run FILE... [--out DIR] [--replay] [--no-csv] [--duration S]\n"
@@ -33,7 +47,10 @@ int help() {
       "  --no-csv         do not write log.csv\n"
       "  --duration S     run S seconds instead of the file's duration (0 < S <= 86400)\n"
       "  --help           this text\n"
-      "Exit status: 0 ok, 1 a scenario failed to load or run, 2 bad command line.\n",
+      "SIGINT / SIGTERM end the running scenario at its next tick with a summary marked\n"
+      "\"complete\": false (files are never left half written).\n"
+      "Exit status: 0 ok, 1 a scenario failed to load or run, 2 bad command line,\n"
+      "128 + N stopped by signal N.\n",
       kUsage);
   return 0;
 }
@@ -128,10 +145,16 @@ int main(int argc, char** argv) {
               "ori_err", "v_ee", "qd/max", "tau/mx", "E_viol", "bind", "min_d", "F_peak", "F_20ms",
               "E_contact", "cyc", "T_cyc", "iter", "faults", "RTF", "RTF_cpu");
   int status = 0;
+  installStopHandlers();
+  opt.stop_request = &g_stop_signal;
   for (const auto& s : scenarios) {
+    if (g_stop_signal != 0) break;
     try {
       const lwr::sim::RunResult r = lwr::sim::runScenario(s, chain, opt);
       printRow(r);
+      if (!r.complete)
+        std::fprintf(stderr, "%s: stopped by signal %d; summary marked \"complete\": false\n",
+                     s.scenario.file.c_str(), static_cast<int>(g_stop_signal));
       std::fflush(stdout);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "%s: %s\n", s.scenario.file.c_str(), e.what());
@@ -139,5 +162,5 @@ int main(int argc, char** argv) {
     }
   }
   if (!opt.out_dir.empty()) std::printf("outputs in %s/<case>/\n", opt.out_dir.c_str());
-  return status;
+  return g_stop_signal != 0 ? 128 + static_cast<int>(g_stop_signal) : status;
 }

@@ -4,28 +4,22 @@
 
 namespace lwr::sim {
 
-OutputFile::OutputFile(const std::string& path) : f(std::fopen(path.c_str(), "w")) {
-  if (f == nullptr) throw std::runtime_error("cannot write " + path);
-}
-
-OutputFile::~OutputFile() {
-  if (f != nullptr) std::fclose(f);
-}
-
 CsvLog::CsvLog(const std::string& path, const PlantProbe& probe) : file_(path), probe_(probe) {
-  std::fprintf(file_.f, "t");
+  std::FILE* f = file_.stream();
+  std::fprintf(f, "t");
   for (const char* g : {"q", "qd", "tau"})
-    for (int i = 0; i < 7; ++i) std::fprintf(file_.f, ",%s%d", g, i);
-  std::fprintf(file_.f,
+    for (int i = 0; i < 7; ++i) std::fprintf(f, ",%s%d", g, i);
+  std::fprintf(f,
                ",ee_x,ee_y,ee_z,ee_des_x,ee_des_y,ee_des_z,ee_vx,ee_vy,ee_vz,ee_des_vx,ee_des_vy,"
                "ee_des_vz,pos_err,ori_err,d,d_measured,v,m_eq,S,E_lim,zone,constraint_applies,"
                "constraint_binding,predicted_S,arm_kinetic_energy,active_bounds,active_rows,"
                "active_cones,solver_status,iterations,mode,faults,contact_force,contact_points,"
                "segment,obs_x,obs_y,obs_z\n");
+  file_.endLine();
 }
 
 void CsvLog::afterAdvance(const TickView& tick) {
-  std::FILE* f = file_.f;
+  std::FILE* f = file_.stream();
   const hal::JointStateMsg& js = tick.joint_state;
   const hal::TorqueCommandMsg& cmd = tick.command;
   const control::StepReport& rep = tick.report;
@@ -47,20 +41,22 @@ void CsvLog::afterAdvance(const TickView& tick) {
       rep.iterations, static_cast<int>(rep.mode), rep.faults);
   std::fprintf(f, ",%.6g,%d,%d,%.6g,%.6g,%.6g\n", s.contact_force_N, s.contact_points,
                rep.trajectory_segment, s.obstacle_p_m.x(), s.obstacle_p_m.y(), s.obstacle_p_m.z());
+  file_.endLine();
 }
 
 ReplayTrace::ReplayTrace(const std::string& path, const Scenario& scenario) : file_(path) {
-  std::fprintf(file_.f,
+  std::fprintf(file_.stream(),
                "# lwr_sim replay trace v1 (docs/scenarios.md \"Replay trace\")\n"
                "# scenario %s file %s\n"
                "# columns: k now_s | js_stamp js_valid q[7] qd[7] | ob_stamp ob_valid "
                "ob_has_vel ob_shape ob_pos[3] ob_vel[3] ob_radius ob_half[3] ob_seg_end[3] | "
                "tau[7] status_word fault_flags\n",
                scenario.name.c_str(), scenario.file.c_str());
+  file_.endLine();
 }
 
 void ReplayTrace::afterAdvance(const TickView& tick) {
-  std::FILE* f = file_.f;
+  std::FILE* f = file_.stream();
   const hal::JointStateMsg& js = tick.joint_state;
   const hal::ObstacleMsg& ob = tick.obstacle;
   const hal::TorqueCommandMsg& cmd = tick.command;
@@ -76,6 +72,7 @@ void ReplayTrace::afterAdvance(const TickView& tick) {
   for (int i = 0; i < 3; ++i) std::fprintf(f, " %.17g", ob.segment_end_m[i]);
   for (int i = 0; i < 7; ++i) std::fprintf(f, " %.17g", cmd.tau_Nm[i]);
   std::fprintf(f, " %u %u\n", cmd.status_word, cmd.fault_flags);
+  file_.endLine();
 }
 
 }  // namespace lwr::sim

@@ -9,6 +9,7 @@
 
 #include "lwr/sim/closed_loop.hpp"
 #include "lwr/sim/controller_adapter.hpp"
+#include "lwr/sim/durable_file.hpp"
 #include "lwr/sim/runner.hpp"
 
 namespace lwr::sim {
@@ -89,15 +90,6 @@ class ScenarioFigures final : public TickObserver {
   double min_phase_rate_ = 1.0;  // time scaling: lowest ds/dt (1 = time-indexed reference)
 };
 
-// An output file, closed when it goes out of scope.
-struct OutputFile {
-  std::FILE* f = nullptr;
-  explicit OutputFile(const std::string& path);
-  ~OutputFile();
-  OutputFile(const OutputFile&) = delete;
-  OutputFile& operator=(const OutputFile&) = delete;
-};
-
 // log.csv: one row per tick (register after the probe).
 class CsvLog final : public TickObserver {
  public:
@@ -105,7 +97,7 @@ class CsvLog final : public TickObserver {
   void afterAdvance(const TickView& tick) override;
 
  private:
-  OutputFile file_;
+  LineFile file_;
   const PlantProbe& probe_;
 };
 
@@ -116,7 +108,7 @@ class ReplayTrace final : public TickObserver {
   void afterAdvance(const TickView& tick) override;
 
  private:
-  OutputFile file_;
+  LineFile file_;
 };
 
 }  // namespace lwr::sim

@@ -78,7 +78,8 @@ double RunResult::get(const std::string& key) const {
 }
 
 std::string RunResult::toJson() const {
-  std::string s = "{\n  \"scenario\": \"" + name + "\",\n  \"file\": \"" + file + "\"";
+  std::string s = "{\n  \"scenario\": \"" + name + "\",\n  \"file\": \"" + file +
+                  "\",\n  \"complete\": " + (complete ? "true" : "false");
   char buf[64];
   for (const auto& [k, v] : figures) {
     if (std::isfinite(v)) {
@@ -120,7 +121,7 @@ RunResult runScenario(const LoadedScenario& ls, const UrdfChain& chain, const Ru
   const long n_ticks = std::lround(duration / dt);
   const double cpu0 = cpuNowSeconds();
   const auto wall0 = std::chrono::steady_clock::now();
-  const ClosedLoopResult result = loop.run(n_ticks, dt, observers);
+  const ClosedLoopResult result = loop.run(n_ticks, dt, observers, opt.stop_request);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double cpu = cpuNowSeconds() - cpu0;
@@ -130,12 +131,10 @@ RunResult runScenario(const LoadedScenario& ls, const UrdfChain& chain, const Ru
   RunResult r;
   r.name = sc.name;
   r.file = sc.file;
-  figures.appendTo(r, n_ticks, dt, ctrl->trajectory().cyclePeriod());
-  appendTimings(r, static_cast<double>(n_ticks) * dt, wall, cpu);
-  if (!dir.empty()) {
-    OutputFile js_out(dir + "/summary.json");
-    std::fputs(r.toJson().c_str(), js_out.f);
-  }
+  r.complete = result.ticks == n_ticks;
+  figures.appendTo(r, result.ticks, dt, ctrl->trajectory().cyclePeriod());
+  appendTimings(r, static_cast<double>(result.ticks) * dt, wall, cpu);
+  if (!dir.empty()) writeFileAtomically(dir + "/summary.json", r.toJson());
   return r;
 }
 

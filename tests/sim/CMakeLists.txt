@@ -12,3 +12,9 @@ lwr_add_gtest(NAME sim_hardware_test SOURCES test_sim_hardware.cpp LIBS lwr::sim
 lwr_add_gtest(NAME sim_closed_loop_test SOURCES test_closed_loop.cpp LIBS lwr::sim LABELS sim)
 lwr_add_gtest(NAME sim_determinism_test SOURCES test_determinism.cpp LIBS lwr::sim LABELS sim)
 lwr_add_benchmark(NAME bench_sim_rtf SOURCES bench_sim_rtf.cpp LIBS lwr::sim)
+# A run stopped by SIGTERM or SIGKILL leaves whole log lines and a complete (or no) summary.
+add_test(NAME sim_stopped_run_outputs
+  COMMAND ${LWR_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_stopped_run.py
+          $<TARGET_FILE:lwr_sim_cli> ${LWR_ROOT}/scenarios/C.toml
+          ${CMAKE_CURRENT_BINARY_DIR}/stopped_run)
+set_tests_properties(sim_stopped_run_outputs PROPERTIES LABELS sim TIMEOUT 300)

@@ -35,16 +35,47 @@ def urdf_limits(path):
     return np.array(q), np.array(qd), np.array(tau)
 
 
+class ReportInputError(Exception):
+    """A run directory's file that the report cannot use (message names the file)."""
+
+
+def load_summary(js):
+    try:
+        with open(js) as f:
+            summary = json.load(f)
+    except json.JSONDecodeError as e:
+        raise ReportInputError("%s:%d: not a summary (JSON: %s)" % (js, e.lineno, e.msg))
+    if not isinstance(summary, dict) or "ticks" not in summary:
+        raise ReportInputError("%s: not a summary of lwr_sim run (no \"ticks\")" % js)
+    if summary.get("complete") is False:
+        raise ReportInputError("%s: the run was stopped before its end (\"complete\": false); "
+                               "run the scenario again" % js)
+    return summary
+
+
+def load_log(csv, ticks):
+    if os.path.getsize(csv) == 0:
+        raise ReportInputError("%s: empty (not a log.csv of lwr_sim run)" % csv)
+    try:
+        data = np.genfromtxt(csv, delimiter=",", names=True, invalid_raise=True)
+    except (ValueError, IndexError) as e:
+        raise ReportInputError("%s: not a log.csv of lwr_sim run (%s)" % (csv, str(e).strip().splitlines()[-1]))
+    if data.dtype.names is None or "t" not in data.dtype.names or data.ndim != 1:
+        raise ReportInputError("%s: not a log.csv of lwr_sim run (no header with column t)" % csv)
+    if len(data) != ticks:
+        raise ReportInputError("%s: %d rows, its summary.json says %d ticks (truncated or mixed run)"
+                               % (csv, len(data), ticks))
+    return data
+
+
 def load(run_dir, name):
     d = os.path.join(run_dir, name)
     csv = os.path.join(d, "log.csv")
     js = os.path.join(d, "summary.json")
     if not (os.path.exists(csv) and os.path.exists(js)):
         return None, None
-    data = np.genfromtxt(csv, delimiter=",", names=True)
-    with open(js) as f:
-        summary = json.load(f)
-    return data, summary
+    summary = load_summary(js)
+    return load_log(csv, int(summary["ticks"])), summary
 
 
 def cols(d, prefix, n=7):
@@ -276,10 +307,14 @@ def main():
     os.makedirs(out, exist_ok=True)
     order = ["A", "A_prime", "B", "C", "D", "E"]
     runs = {}
-    for n in order:
-        d, s = load(a.run_dir, n)
-        if d is not None:
-            runs[n] = (d, s)
+    try:
+        for n in order:
+            d, s = load(a.run_dir, n)
+            if d is not None:
+                runs[n] = (d, s)
+    except (ReportInputError, OSError) as e:
+        print("make_report: %s" % e, file=sys.stderr)
+        return 2
     if not runs:
         print("make_report: no scenario results in %s" % a.run_dir, file=sys.stderr)
         return 1
@@ -315,8 +350,13 @@ def main():
         f.write("\n".join(md))
     print(table)
     print()
-    print(checks(runs))
+    expectations = checks(runs)
+    print(expectations)
     print("\nreport written to %s/summary.md (%d figures)" % (out, len(figs)))
+    failed = expectations.count("**NO**")
+    if failed:
+        print("make_report: %d expectation(s) not met (marked **NO** above)" % failed, file=sys.stderr)
+        return 1
     return 0
 
 

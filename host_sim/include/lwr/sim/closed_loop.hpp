@@ -12,6 +12,7 @@
 // the fault campaign's plant meter) is an observer; the driver itself records nothing.
 #pragma once
 
+#include <csignal>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -74,7 +75,10 @@ class ClosedLoop {
                                      const control::TrajectoryParams& traj);
 
   // n_ticks ticks of dt_s from the plant's current state; observers are called in order.
-  ClosedLoopResult run(long n_ticks, double dt_s, const std::vector<TickObserver*>& observers);
+  // Fewer if *stop_request becomes non-zero (checked before each tick; ClosedLoopResult::
+  // ticks says how many ran).
+  ClosedLoopResult run(long n_ticks, double dt_s, const std::vector<TickObserver*>& observers,
+                       const volatile std::sig_atomic_t* stop_request = nullptr);
 
   const app::ApplicationLoop& application() const { return app_; }
 

@@ -5,6 +5,7 @@
 //   <out>/<name>/replay.txt    optional replay trace (format: docs/scenarios.md "Replay trace")
 #pragma once
 
+#include <csignal>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,6 +19,9 @@ struct RunOptions {
   bool write_csv = true;
   bool write_replay = false;
   double duration_override_s = -1.0;  // > 0: run this long instead of the file's duration_s
+  // Set (by a signal handler) to end the run at the next tick: the summary is then written
+  // with "complete": false and the ticks run so far.
+  const volatile std::sig_atomic_t* stop_request = nullptr;
 };
 
 struct RunResult {
@@ -25,6 +29,7 @@ struct RunResult {
   std::string file;
   // Figures in a fixed order (the keys of summary.json; NaN is written as null).
   std::vector<std::pair<std::string, double>> figures;
+  bool complete = true;  // false: the run was stopped before its duration (stop_request)
   double get(const std::string& key) const;  // NaN if absent
   std::string toJson() const;
 };
