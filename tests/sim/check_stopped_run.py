@@ -10,6 +10,7 @@ check_stopped_run.py LWR_SIM SCENARIO.toml WORK_DIR
 """
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -90,7 +91,10 @@ def check_sigkill(sim, scenario, work):
 
 def main():
     sim, scenario, work = sys.argv[1:4]
-    os.makedirs(work, exist_ok=True)
+    # A fresh directory: a log left by an earlier run must not be taken for this one's (the
+    # log appears only once lwr_sim has installed its signal handlers).
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
     check_sigterm(sim, scenario, work)
     check_sigkill(sim, scenario, work)
 
