@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs, from Debian's packages, what the build, the tests and the simulator need.
 # Skips what is already installed; runs apt-get update once when something is missing.
+# Another install running at the same time (unattended-upgrades, a second job) holds the
+# package manager's lock: apt-get waits for it up to LWR_APT_LOCK_TIMEOUT_S (600 s) instead
+# of failing.
 set -euo pipefail
 PKGS=(
   build-essential cmake git  # g++ brings libasan8, libubsan1, liblsan0 (preset host-asan)
@@ -16,6 +19,7 @@ PKGS=(
   qemu-system-arm qemu-user # emulators for the cross-built tests
   clang libclang-rt-14-dev # libFuzzer and sanitizers
   clang-format-14 clang-tidy-14  # lint step (scripts/lint.sh)
+  parallel                 # GNU parallel: fault-campaign shards (scripts/campaign_shards.sh)
 )
 missing=()
 for p in "${PKGS[@]}"; do
@@ -27,8 +31,9 @@ if ((${#missing[@]})); then
   echo "install_deps: installing ${missing[*]}"
   SUDO=""
   if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  lock=(-o "DPkg::Lock::Timeout=${LWR_APT_LOCK_TIMEOUT_S:-600}")
+  $SUDO apt-get "${lock[@]}" update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get "${lock[@]}" install -y -qq --no-install-recommends "${missing[@]}"
 else
   echo "install_deps: all ${#PKGS[@]} packages already installed"
 fi

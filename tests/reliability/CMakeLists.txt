@@ -14,6 +14,14 @@ lwr_add_gtest(NAME test_fault_injection SOURCES test_fault_injection.cpp
 # there (~4 min wall for both shards in parallel, measured on the preset).
 # The campaign library comes from tools/fault_campaign (LWR_BUILD_TOOLS).
 if(TARGET lwr::fault_campaign)
+  lwr_add_gtest(NAME test_campaign_csv SOURCES test_campaign_csv.cpp
+    LIBS lwr::fault_campaign LABELS reliability)
+  # Resume after a stop, shards through GNU parallel, merge: the same table as one run.
+  add_test(NAME campaign_shards_resume_merge
+    COMMAND ${LWR_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_campaign_resume.py
+            $<TARGET_FILE:lwr_fault_campaign> ${LWR_ROOT}/scripts/campaign_shards.sh
+            ${CMAKE_CURRENT_BINARY_DIR}/campaign_resume)
+  set_tests_properties(campaign_shards_resume_merge PROPERTIES LABELS reliability TIMEOUT 600)
   set(_lwr_campaign_sub --subsample=1)
   lwr_add_gtest(NAME test_fault_campaign SOURCES test_fault_campaign.cpp
     LIBS lwr::fault_campaign LABELS reliability ARGS --shard=0/2 ${_lwr_campaign_sub}

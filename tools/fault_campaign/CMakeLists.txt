@@ -6,6 +6,7 @@ add_library(lwr_fault_campaign_lib STATIC
   run_meter.cpp
   run.cpp
   output.cpp
+  journal.cpp
   criteria.cpp)
 add_library(lwr::fault_campaign ALIAS lwr_fault_campaign_lib)
 target_include_directories(lwr_fault_campaign_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -4,6 +4,7 @@
 // the CTest tests in tests/reliability.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -167,9 +168,41 @@ RunRow runOne(const RunSpec& spec);
 // Fills baseline_waypoints / task_completed from the baseline row of each scenario.
 void markTaskCompletion(std::vector<RunRow>& rows);
 
+// campaign.csv (docs/reliability.md §3): the header line, one line per run and an end line
+// "# end of campaign.csv: N runs"; written to a temporary file and renamed, so a file
+// without its end line was cut. readCsv refuses such a file, another version's header, and
+// any row whose columns do not parse (the error names file, line and column).
 void writeCsv(const std::vector<RunRow>& rows, const std::string& path);
 void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path);
 std::vector<RunRow> readCsv(const std::string& path);
+
+// The pieces, for the journal of a running campaign (journal.cpp).
+std::string csvHeaderLine();
+std::string csvRowLine(const RunRow& r);
+struct CsvLines {
+  std::vector<std::string> lines;  // whole lines, without their newline; [0] is the header
+  std::string cut_tail;            // text after the last newline (a line being written)
+};
+CsvLines readCsvLines(const std::string& path);  // throws if the header is not this version's
+std::vector<RunRow> parseRows(const std::string& path, const std::vector<std::string>& lines,
+                              std::size_t first, std::size_t last);
+
+// DIR/campaign.partial.csv while a campaign runs (journal.cpp): starts with the rows
+// `done` (those a resume keeps), then append() adds each finished run, flushed to disk.
+class Journal {
+ public:
+  Journal(const std::string& path, const std::vector<RunRow>& done);
+  ~Journal();
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+  void append(const RunRow& r);
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+// The finished runs of a journal; a last line cut by a kill is dropped (with a notice).
+std::vector<RunRow> readJournal(const std::string& path);
 
 // Pass criteria (docs/reliability.md) for one row; returns "" when it passes, else the reason.
 std::string checkRow(const RunRow& r);

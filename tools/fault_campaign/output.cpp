@@ -1,13 +1,17 @@
 // The campaign's tables: campaign.csv (one row per run, every figure; read back by --merge)
 // and campaign.md (the summary and one line per run with its criteria verdict).
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "campaign.hpp"
 #include "lwr/control/fault_flags.hpp"
+#include "lwr/sim/durable_file.hpp"
 
 namespace lwr::campaign {
 
@@ -68,133 +72,214 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
   return c;
 }
 
-double numberAt(const std::vector<std::string>& c, std::size_t i) {
-  return c[i] == "nan" ? kNaN : std::stod(c[i]);
+constexpr std::size_t kCsvColumns = 53;  // the columns of kCsvHeader
+constexpr const char* kEndLinePrefix = "# end of campaign.csv: ";
+
+// One row of a campaign.csv being read: numbers are parsed strictly (the whole field, "nan"
+// for a missing figure), and every error names the file, the line and the column.
+struct CsvFields {
+  const std::string& path;
+  long line;
+  const std::vector<std::string>& c;
+
+  [[noreturn]] void fail(std::size_t i, const char* what) const {
+    throw std::runtime_error(path + ":" + std::to_string(line) + ": column " +
+                             std::to_string(i + 1) + ": '" + c[i] + "' is not " + what);
+  }
+  double number(std::size_t i) const {
+    if (c[i] == "nan") return kNaN;
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(c[i].c_str(), &end);
+    if (c[i].empty() || errno != 0 || *end != '\0' || !std::isfinite(v)) fail(i, "a number");
+    return v;
+  }
+  long integer(std::size_t i) const {
+    char* end = nullptr;
+    errno = 0;
+    const long v = std::strtol(c[i].c_str(), &end, 10);
+    if (c[i].empty() || errno != 0 || *end != '\0') fail(i, "an integer");
+    return v;
+  }
+  std::uint64_t unsignedInteger(std::size_t i) const {
+    char* end = nullptr;
+    errno = 0;
+    const unsigned long long v = std::strtoull(c[i].c_str(), &end, 10);
+    if (c[i].empty() || c[i][0] == '-' || errno != 0 || *end != '\0')
+      fail(i, "an unsigned integer");
+    return static_cast<std::uint64_t>(v);
+  }
+  bool flag(std::size_t i) const {
+    if (c[i] != "0" && c[i] != "1") fail(i, "0 or 1");
+    return c[i] == "1";
+  }
+};
+
+void readRunColumns(const CsvFields& f, RunRow& r) {
+  r.scenario = f.c[0];
+  r.fault = f.c[1];
+  r.category = categoryFrom(f.c[2]);
+  r.seed = f.unsignedInteger(3);
+  r.ticks = f.integer(4);
+  r.non_finite_command_ticks = f.integer(5);
+  r.out_of_limit_command_ticks = f.integer(6);
+  r.max_command_torque_ratio = f.number(7);
+  r.max_energy_violation_J = f.number(8);
+  r.E_lim_ref_J = f.number(9);
+  r.tolerance_J = f.number(10);
+  r.unexcused_excess_J = f.number(11);
+  r.violation_ticks = f.integer(12);
+  r.min_distance_m = f.number(13);
+  r.contact = f.flag(14);
+  r.contact_energy_J = f.number(15);
+  r.contact_rel_speed_m_s = f.number(16);
+  r.contact_arm_speed_m_s = f.number(17);
+  r.peak_contact_force_N = f.number(18);
+  r.pre_contact_braking_fraction = f.number(19);
+  r.pre_contact_max_torque_ratio = f.number(20);
+  r.pre_contact_arm_decel_m_s2 = f.number(21);
+  r.fault_flags = static_cast<std::uint32_t>(f.integer(22));  // 23: their names (derived)
+  r.fault_ticks = f.integer(24);
+  r.braking_ticks = f.integer(25);
+  r.skipped_ticks = f.integer(26);
+  r.max_solver_iterations = static_cast<int>(f.integer(27));
+  r.waypoints_reached = static_cast<int>(f.integer(28));
+  r.baseline_waypoints = static_cast<int>(f.integer(29));
+  r.task_completed = f.flag(30);
+  r.wall_s = f.number(31);
+  r.description = f.c[32];
 }
 
-// Columns 0-32: present in every campaign.csv.
-void readCoreColumns(const std::vector<std::string>& c, RunRow& r) {
-  r.scenario = c[0];
-  r.fault = c[1];
-  r.category = categoryFrom(c[2]);
-  r.seed = std::stoull(c[3]);
-  r.ticks = std::stol(c[4]);
-  r.non_finite_command_ticks = std::stol(c[5]);
-  r.out_of_limit_command_ticks = std::stol(c[6]);
-  r.max_command_torque_ratio = numberAt(c, 7);
-  r.max_energy_violation_J = numberAt(c, 8);
-  r.E_lim_ref_J = numberAt(c, 9);
-  r.tolerance_J = numberAt(c, 10);
-  r.unexcused_excess_J = numberAt(c, 11);
-  r.violation_ticks = std::stol(c[12]);
-  r.min_distance_m = numberAt(c, 13);
-  r.contact = c[14] == "1";
-  r.contact_energy_J = numberAt(c, 15);
-  r.contact_rel_speed_m_s = numberAt(c, 16);
-  r.contact_arm_speed_m_s = numberAt(c, 17);
-  r.peak_contact_force_N = numberAt(c, 18);
-  r.pre_contact_braking_fraction = numberAt(c, 19);
-  r.pre_contact_max_torque_ratio = numberAt(c, 20);
-  r.pre_contact_arm_decel_m_s2 = numberAt(c, 21);
-  r.fault_flags = static_cast<std::uint32_t>(std::stoul(c[22]));
-  r.fault_ticks = std::stol(c[24]);
-  r.braking_ticks = std::stol(c[25]);
-  r.skipped_ticks = std::stol(c[26]);
-  r.max_solver_iterations = std::stoi(c[27]);
-  r.waypoints_reached = std::stoi(c[28]);
-  r.baseline_waypoints = std::stoi(c[29]);
-  r.task_completed = c[30] == "1";
-  r.wall_s = numberAt(c, 31);
-  r.description = c[32];
+void readStatementColumns(const CsvFields& f, RunRow& r) {
+  r.cfg_distance_margin_m = f.number(33);
+  r.cfg_payload_max_kg = f.number(34);
+  r.human_speed_m_s = f.number(35);
+  r.contact_link = static_cast<int>(f.integer(36));
+  r.contact_body_energy_J = f.number(37);
+  r.contact_body_rel_speed_m_s = f.number(38);
+  r.contact_body_m_eq_kg = f.number(39);
+  r.pre_contact_full_torque_fraction = f.number(40);
+  r.pre_contact_retreat_fraction = f.number(41);
+  r.pre_contact_infeasible_ticks = f.integer(42);
+  r.pre_contact_retreat_accel_m_s2 = f.number(43);
+  r.pre_contact_retreat_accel_max_m_s2 = f.number(44);
+  r.infeasible_ticks = f.integer(45);
+  r.retreat_full_torque_ticks = f.integer(46);
+  r.retreat_accel_min_ratio = f.number(47);
+  r.cfg_payload_estimation = f.flag(48);
+  r.payload_estimate_end_kg = f.number(49);
+  r.cfg_position_sigma_m = f.number(50);
+  r.cfg_filter_time_constant_s = f.number(51);
+  r.cfg_velocity_sigma_m_s = f.number(52);
 }
 
-// Columns added later, read when the file has them (older files: defaults).
-void readLaterColumns(const std::vector<std::string>& c, RunRow& r) {
-  if (c.size() >= 35) {
-    r.cfg_distance_margin_m = numberAt(c, 33);
-    r.cfg_payload_max_kg = numberAt(c, 34);
+RunRow parseRow(const std::string& path, long line_no, const std::string& line) {
+  const std::vector<std::string> c = splitCsvLine(line);
+  if (c.size() != kCsvColumns) {
+    throw std::runtime_error(path + ":" + std::to_string(line_no) + ": " +
+                             std::to_string(c.size()) + " columns, expected " +
+                             std::to_string(kCsvColumns) + " (a cut or foreign row)");
   }
-  if (c.size() >= 45) {
-    r.human_speed_m_s = numberAt(c, 35);
-    r.contact_link = std::stoi(c[36]);
-    r.contact_body_energy_J = numberAt(c, 37);
-    r.contact_body_rel_speed_m_s = numberAt(c, 38);
-    r.contact_body_m_eq_kg = numberAt(c, 39);
-    r.pre_contact_full_torque_fraction = numberAt(c, 40);
-    r.pre_contact_retreat_fraction = numberAt(c, 41);
-    r.pre_contact_infeasible_ticks = std::stol(c[42]);
-    r.pre_contact_retreat_accel_m_s2 = numberAt(c, 43);
-    r.pre_contact_retreat_accel_max_m_s2 = numberAt(c, 44);
-  }
-  if (c.size() >= 48) {
-    r.infeasible_ticks = std::stol(c[45]);
-    r.retreat_full_torque_ticks = std::stol(c[46]);
-    r.retreat_accel_min_ratio = numberAt(c, 47);
-  }
-  if (c.size() >= 50) {
-    r.cfg_payload_estimation = c[48] == "1";
-    r.payload_estimate_end_kg = numberAt(c, 49);
-  }
-  if (c.size() >= 53) {
-    r.cfg_position_sigma_m = numberAt(c, 50);
-    r.cfg_filter_time_constant_s = numberAt(c, 51);
-    r.cfg_velocity_sigma_m_s = numberAt(c, 52);
-  }
+  const CsvFields f{path, line_no, c};
+  RunRow r;
+  readRunColumns(f, r);
+  readStatementColumns(f, r);
+  return r;
 }
 
 }  // namespace
 
+std::string csvHeaderLine() { return std::string(kCsvHeader) + "\n"; }
+
+std::string csvRowLine(const RunRow& r) {
+  std::ostringstream os;
+  os << r.scenario << ',' << r.fault << ',' << toString(r.category) << ',' << r.seed << ','
+     << r.ticks << ',' << r.non_finite_command_ticks << ',' << r.out_of_limit_command_ticks << ','
+     << num(r.max_command_torque_ratio) << ',' << num(r.max_energy_violation_J) << ','
+     << num(r.E_lim_ref_J) << ',' << num(r.tolerance_J) << ',' << num(r.unexcused_excess_J) << ','
+     << r.violation_ticks << ',' << num(r.min_distance_m) << ',' << (r.contact ? 1 : 0) << ','
+     << num(r.contact_energy_J) << ',' << num(r.contact_rel_speed_m_s) << ','
+     << num(r.contact_arm_speed_m_s) << ',' << num(r.peak_contact_force_N) << ','
+     << num(r.pre_contact_braking_fraction) << ',' << num(r.pre_contact_max_torque_ratio) << ','
+     << num(r.pre_contact_arm_decel_m_s2) << ',' << r.fault_flags << ',' << flagNames(r.fault_flags)
+     << ',' << r.fault_ticks << ',' << r.braking_ticks << ',' << r.skipped_ticks << ','
+     << r.max_solver_iterations << ',' << r.waypoints_reached << ',' << r.baseline_waypoints << ','
+     << (r.task_completed ? 1 : 0) << ',' << num(r.wall_s) << ",\"" << r.description << "\","
+     << num(r.cfg_distance_margin_m) << ',' << num(r.cfg_payload_max_kg) << ','
+     << num(r.human_speed_m_s) << ',' << r.contact_link << ',' << num(r.contact_body_energy_J)
+     << ',' << num(r.contact_body_rel_speed_m_s) << ',' << num(r.contact_body_m_eq_kg) << ','
+     << num(r.pre_contact_full_torque_fraction) << ',' << num(r.pre_contact_retreat_fraction) << ','
+     << r.pre_contact_infeasible_ticks << ',' << num(r.pre_contact_retreat_accel_m_s2) << ','
+     << num(r.pre_contact_retreat_accel_max_m_s2) << ',' << r.infeasible_ticks << ','
+     << r.retreat_full_torque_ticks << ',' << num(r.retreat_accel_min_ratio) << ','
+     << (r.cfg_payload_estimation ? 1 : 0) << ',' << num(r.payload_estimate_end_kg) << ','
+     << num(r.cfg_position_sigma_m) << ',' << num(r.cfg_filter_time_constant_s) << ','
+     << num(r.cfg_velocity_sigma_m_s) << "\n";
+  return os.str();
+}
+
 void writeCsv(const std::vector<RunRow>& rows, const std::string& path) {
-  std::ofstream os(path);
-  if (!os) throw std::runtime_error("cannot write " + path);
-  os << kCsvHeader << "\n";
-  for (const auto& r : rows) {
-    os << r.scenario << ',' << r.fault << ',' << toString(r.category) << ',' << r.seed << ','
-       << r.ticks << ',' << r.non_finite_command_ticks << ',' << r.out_of_limit_command_ticks << ','
-       << num(r.max_command_torque_ratio) << ',' << num(r.max_energy_violation_J) << ','
-       << num(r.E_lim_ref_J) << ',' << num(r.tolerance_J) << ',' << num(r.unexcused_excess_J) << ','
-       << r.violation_ticks << ',' << num(r.min_distance_m) << ',' << (r.contact ? 1 : 0) << ','
-       << num(r.contact_energy_J) << ',' << num(r.contact_rel_speed_m_s) << ','
-       << num(r.contact_arm_speed_m_s) << ',' << num(r.peak_contact_force_N) << ','
-       << num(r.pre_contact_braking_fraction) << ',' << num(r.pre_contact_max_torque_ratio) << ','
-       << num(r.pre_contact_arm_decel_m_s2) << ',' << r.fault_flags << ','
-       << flagNames(r.fault_flags) << ',' << r.fault_ticks << ',' << r.braking_ticks << ','
-       << r.skipped_ticks << ',' << r.max_solver_iterations << ',' << r.waypoints_reached << ','
-       << r.baseline_waypoints << ',' << (r.task_completed ? 1 : 0) << ',' << num(r.wall_s) << ",\""
-       << r.description << "\"," << num(r.cfg_distance_margin_m) << ',' << num(r.cfg_payload_max_kg)
-       << ',' << num(r.human_speed_m_s) << ',' << r.contact_link << ','
-       << num(r.contact_body_energy_J) << ',' << num(r.contact_body_rel_speed_m_s) << ','
-       << num(r.contact_body_m_eq_kg) << ',' << num(r.pre_contact_full_torque_fraction) << ','
-       << num(r.pre_contact_retreat_fraction) << ',' << r.pre_contact_infeasible_ticks << ','
-       << num(r.pre_contact_retreat_accel_m_s2) << ',' << num(r.pre_contact_retreat_accel_max_m_s2)
-       << ',' << r.infeasible_ticks << ',' << r.retreat_full_torque_ticks << ','
-       << num(r.retreat_accel_min_ratio) << ',' << (r.cfg_payload_estimation ? 1 : 0) << ','
-       << num(r.payload_estimate_end_kg) << ',' << num(r.cfg_position_sigma_m) << ','
-       << num(r.cfg_filter_time_constant_s) << ',' << num(r.cfg_velocity_sigma_m_s) << "\n";
+  std::string text = csvHeaderLine();
+  for (const auto& r : rows) text += csvRowLine(r);
+  text += kEndLinePrefix + std::to_string(rows.size()) + " runs\n";
+  sim::writeFileAtomically(path, text);
+}
+
+CsvLines readCsvLines(const std::string& path) {
+  std::ifstream is(path, std::ios::binary | std::ios::ate);
+  if (!is) throw std::runtime_error("cannot read " + path);
+  std::string text(static_cast<std::size_t>(is.tellg()), '\0');
+  is.seekg(0);
+  if (!is.read(&text[0], static_cast<std::streamsize>(text.size())))
+    throw std::runtime_error("cannot read " + path);
+  CsvLines out;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    if (nl == std::string::npos) {
+      out.cut_tail = text.substr(pos);  // no newline: the writer stopped inside this line
+      break;
+    }
+    out.lines.push_back(text.substr(pos, nl - pos));
+    pos = nl + 1;
   }
+  if (out.lines.empty() || out.lines[0] != kCsvHeader) {
+    throw std::runtime_error(path +
+                             ":1: not a campaign.csv of this version (its header differs "
+                             "from lwr_fault_campaign's)");
+  }
+  return out;
+}
+
+std::vector<RunRow> parseRows(const std::string& path, const std::vector<std::string>& lines,
+                              std::size_t first, std::size_t last) {
+  std::vector<RunRow> rows;
+  for (std::size_t i = first; i < last; ++i) {
+    if (lines[i].empty()) continue;
+    rows.push_back(parseRow(path, static_cast<long>(i + 1), lines[i]));
+  }
+  return rows;
 }
 
 std::vector<RunRow> readCsv(const std::string& path) {
-  std::ifstream is(path);
-  if (!is) throw std::runtime_error("cannot read " + path);
-  std::string line;
-  std::getline(is, line);
-  std::vector<RunRow> rows;
-  while (std::getline(is, line)) {
-    if (line.empty()) continue;
-    const std::vector<std::string> c = splitCsvLine(line);
-    if (c.size() < 33) throw std::runtime_error(path + ": short row: " + line);
-    RunRow r;
-    readCoreColumns(c, r);
-    readLaterColumns(c, r);
-    rows.push_back(r);
+  const CsvLines f = readCsvLines(path);
+  const std::string& last = f.lines.back();
+  const std::string prefix = kEndLinePrefix;
+  if (!f.cut_tail.empty() || last.compare(0, prefix.size(), prefix) != 0) {
+    throw std::runtime_error(path + ": truncated (no \"" + prefix +
+                             "N runs\" line at its end): a shard that did not finish; run it "
+                             "again (--resume continues it)");
+  }
+  std::vector<RunRow> rows = parseRows(path, f.lines, 1, f.lines.size() - 1);
+  if (last != prefix + std::to_string(rows.size()) + " runs") {
+    throw std::runtime_error(path + ": its end line says '" + last + "' but it holds " +
+                             std::to_string(rows.size()) + " runs");
   }
   return rows;
 }
 
 void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
-  std::ofstream os(path);
-  if (!os) throw std::runtime_error("cannot write " + path);
+  std::ostringstream os;
   long fails = 0, viol_runs = 0, contacts = 0;
   double worst_excess = -1e300;
   const RunRow* worst = nullptr;
@@ -251,6 +336,7 @@ void writeMarkdown(const std::vector<RunRow>& rows, const std::string& path) {
                                   : std::string("-"))
        << " | " << (chk.empty() ? "pass" : chk) << " |\n";
   }
+  sim::writeFileAtomically(path, os.str());
 }
 
 }  // namespace lwr::campaign
