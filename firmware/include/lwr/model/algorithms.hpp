@@ -22,6 +22,7 @@
 #include <cmath>
 
 #include "lwr/linalg/cholesky.hpp"
+#include "lwr/math/portable_math.hpp"
 #include "lwr/model/model.hpp"
 
 namespace lwr {
@@ -81,8 +82,10 @@ void kinematicsPass(const Model<S>& model, Data<S>& data, const Vec7<S>& q) {
     const int k = model.axis_index[j];
     const int a = (k + 1) % 3;  // e_k x e_a = e_b: Rot(e_k, t) e_a = c e_a + s e_b
     const int b = (k + 2) % 3;
-    const S s = model.axis_sign[j] * std::sin(q(j));
-    const S c = std::cos(q(j));
+    // Portable sin/cos: the same bits on every target (lwr/math/portable_math.hpp).
+    const auto rotation = math::sinCosRad(q(j));
+    const S s = model.axis_sign[j] * rotation.sin;
+    const S c = rotation.cos;
     child.R.col(k) = parent.R.col(k);
     child.R.col(a) = c * parent.R.col(a) + s * parent.R.col(b);
     child.R.col(b) = c * parent.R.col(b) - s * parent.R.col(a);

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "lwr/linalg/cholesky.hpp"
+#include "lwr/math/portable_math.hpp"
 #include "lwr/qp/tolerances.hpp"
 #include "lwr/qp/workspace.hpp"
 
@@ -44,13 +45,15 @@ void resetWorkingSetFactor(FactorState<N>& f) {
 // Appends a constraint as column `size` of R, given its transformed normal d = J^T n:
 // Givens rotations on the columns size..N-1 of J zero d(size+1:). Caller has checked
 // that ||d(size:)|| is not negligible (linearly independent of the working set).
+// The rotations' hypot is the portable one (lwr/math/portable_math.hpp): libm's differs
+// in the last bit between glibc and newlib, and a working-set decision can follow it.
 template <int N>
 void addColumn(FactorState<N>& f, Eigen::Matrix<double, N, 1>& d, int size) {
   for (int j = N - 1; j > size; --j) {
     const double a = d(j - 1);
     const double bb = d(j);
     if (bb == 0.0) continue;
-    const double h = std::hypot(a, bb);
+    const double h = math::hypotPortable(a, bb);
     const double c = a / h;
     const double s = bb / h;
     d(j - 1) = h;
@@ -80,7 +83,7 @@ void dropColumn(FactorState<N>& f, int size, int l) {
     const double a = f.R(j, j);
     const double bb = f.R(j + 1, j);
     if (bb == 0.0) continue;
-    const double h = std::hypot(a, bb);
+    const double h = math::hypotPortable(a, bb);
     const double c = a / h;
     const double s = bb / h;
     f.R(j, j) = h;
