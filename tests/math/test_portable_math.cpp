@@ -1,6 +1,6 @@
-// lwr::math::sinCosRad and hypotPortable against the long double libm (x87 80-bit on the
-// x86-64 host, IEEE quad on aarch64): at most 1 ulp everywhere they are meant to be
-// accurate, C99 special values, and the documented behaviour beyond 2^20 pi/2.
+// lwr::math::sinCosRad, hypotPortable and atan2Portable against the long double libm (x87 80-bit on
+// the x86-64 host, IEEE quad on aarch64): at most 1 ulp everywhere they are meant to be accurate,
+// C99 special values, and the documented behaviour beyond 2^20 pi/2.
 #include <gtest/gtest.h>
 
 #include <cfloat>
@@ -203,6 +203,55 @@ TEST(PortableMath, HypotSpecialValues) {
   EXPECT_EQ(hypotPortable(kNaN, -kInf), kInf);
   EXPECT_TRUE(std::isnan(hypotPortable(kNaN, 1.0)));
   EXPECT_TRUE(std::isnan(hypotPortable(0.0, kNaN)));
+}
+
+TEST(PortableMath, Atan2WithinOneUlp) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_real_distribution<double> exponent(-300.0, 300.0);
+  std::uniform_real_distribution<double> near_exponent(-25.0, 25.0);
+  WorstCase worst;
+  auto check = [&worst](double y, double x) {
+    worst.record(ulpError(atan2Portable(y, x),
+                          std::atan2(static_cast<long double>(y), static_cast<long double>(x))),
+                 y / x);
+  };
+  for (int i = 0; i < 400000; ++i) {
+    check(unit(rng), unit(rng));  // every direction, the rotation log's range
+    const double scale = std::pow(10.0, exponent(rng));
+    check(scale * unit(rng), scale * std::pow(10.0, near_exponent(rng)) * unit(rng));
+  }
+  // The breakpoints of the reduction (7/16, 11/16, 19/16, 39/16) and their neighbours.
+  for (double r : {0.4375, 0.6875, 1.1875, 2.4375, 1.0, 0.5, 1.5, 1.0e-9, 1.0e9, 0x1p66}) {
+    for (double t : {r, std::nextafter(r, 0.0), std::nextafter(r, kInf)}) {
+      check(t, 1.0);
+      check(-t, 1.0);
+      check(t, -1.0);
+      check(1.0, t);
+    }
+  }
+  std::printf("atan2: max error %.4Lf ulp (y/x = %.17g)\n", worst.ulps, worst.at);
+  EXPECT_LE(worst.ulps, 1.0L);
+}
+
+TEST(PortableMath, Atan2SpecialValues) {
+  EXPECT_EQ(atan2Portable(0.0, 1.0), 0.0);
+  EXPECT_TRUE(std::signbit(atan2Portable(-0.0, 1.0)));
+  EXPECT_EQ(atan2Portable(0.0, -1.0), kPi);
+  EXPECT_EQ(atan2Portable(-0.0, -1.0), -kPi);
+  EXPECT_EQ(atan2Portable(0.0, -0.0), kPi);
+  EXPECT_EQ(atan2Portable(0.0, 0.0), 0.0);
+  EXPECT_EQ(atan2Portable(1.0, 0.0), kPi / 2.0);
+  EXPECT_EQ(atan2Portable(-1.0, -0.0), -kPi / 2.0);
+  EXPECT_EQ(atan2Portable(kInf, kInf), kPi / 4.0);
+  EXPECT_EQ(atan2Portable(-kInf, -kInf), -3.0 * kPi / 4.0);
+  EXPECT_EQ(atan2Portable(1.0, kInf), 0.0);
+  EXPECT_EQ(atan2Portable(1.0, -kInf), kPi);
+  EXPECT_EQ(atan2Portable(-kInf, 5.0), -kPi / 2.0);
+  EXPECT_EQ(atan2Portable(DBL_MAX, DBL_TRUE_MIN), kPi / 2.0);  // y / x would overflow
+  EXPECT_EQ(atan2Portable(DBL_TRUE_MIN, DBL_MAX), 0.0);        // y / x underflows to 0
+  EXPECT_TRUE(std::isnan(atan2Portable(kNaN, 1.0)));
+  EXPECT_TRUE(std::isnan(atan2Portable(1.0, kNaN)));
 }
 
 }  // namespace

@@ -116,20 +116,31 @@ inline double kernelCos(double x, double y) {
   return one_minus_hz + (((1.0 - one_minus_hz) - hz) + (z * r - x * y));
 }
 
-// x * x = product + error exactly (Dekker's TwoProduct with Veltkamp's split, no FMA),
-// valid while x * 2^27 does not overflow and the error stays normal (|x| >= 2^-969).
-struct ExactSquare {
+// a * b = product + error exactly (Dekker's TwoProduct with Veltkamp's split, no FMA),
+// valid while a, b times 2^27 do not overflow and the error stays normal (|a b| >= 2^-969).
+struct ExactProduct {
   double product;
   double error;
 };
-inline ExactSquare exactSquare(double x) {
-  constexpr double kVeltkampSplit = 134217729.0;  // 2^27 + 1
-  const double scaled = kVeltkampSplit * x;
+struct SplitHalves {
+  double high;  // 26 significant bits
+  double low;
+};
+inline SplitHalves veltkampSplit(double x) {
+  constexpr double kVeltkampFactor = 134217729.0;  // 2^27 + 1
+  const double scaled = kVeltkampFactor * x;
   const double high = scaled - (scaled - x);
-  const double low = x - high;
-  const double product = x * x;
-  return ExactSquare{product, ((high * high - product) + 2.0 * high * low) + low * low};
+  return SplitHalves{high, x - high};
 }
+inline ExactProduct exactProduct(double a, double b) {
+  const SplitHalves sa = veltkampSplit(a);
+  const SplitHalves sb = veltkampSplit(b);
+  const double product = a * b;
+  const double error =
+      (((sa.high * sb.high - product) + sa.high * sb.low) + sa.low * sb.high) + sa.low * sb.low;
+  return ExactProduct{product, error};
+}
+inline ExactProduct exactSquare(double x) { return exactProduct(x, x); }
 
 // hypot's rescaling by powers of two (exact both ways) keeps the squares of both legs
 // normal and finite: the larger leg lands in [2^-300, 2^424] and the smaller one is at
@@ -143,6 +154,70 @@ inline HypotScale scaleForHypot(double larger) {
   if (larger < 0x1p-700) return HypotScale{0x1p1000, 0x1p-1000};
   if (larger < 0x1p-300) return HypotScale{0x1p600, 0x1p-600};
   return HypotScale{1.0, 1.0};
+}
+
+// atan on [0, 7/16) directly, else reduced to a breakpoint b in {0.5, 1, 1.5, inf}:
+// atan x = atan b + atan((x - b) / (1 + b x)), atan b as head + tail (fdlibm s_atan.c).
+constexpr double kAtanHead[4] = {4.63647609000806093515e-01, 7.85398163397448278999e-01,
+                                 9.82793723247329054082e-01, 1.57079632679489655800e+00};
+constexpr double kAtanTail[4] = {2.26987774529616870924e-17, 3.06161699786838301793e-17,
+                                 1.39033110312309984516e-17, 6.12323399573676603587e-17};
+// Odd minimax polynomial of atan on [-7/16, 7/16] (fdlibm aT[0..10]).
+constexpr double kAtan[11] = {
+    3.33333333333329318027e-01,  -1.99999999998764832476e-01, 1.42857142725034663711e-01,
+    -1.11111104054623557880e-01, 9.09088713343650656196e-02,  -7.69187620504482999495e-02,
+    6.66107313738753120669e-02,  -5.83357013379057348645e-02, 4.97687799461593236017e-02,
+    -3.65315727442169155270e-02, 1.62858201153657823623e-02};
+constexpr double kPi = 3.1415926535897931160e+00;
+constexpr double kPiTail = 1.2246467991473531772e-16;  // pi - kPi
+constexpr double kHalfPi = 1.5707963267948965580e+00;
+constexpr double kHalfPiTail = 6.12323399573676603587e-17;  // pi/2 - kHalfPi
+
+// atan(x + x_tail) for x >= 0 (not NaN), x_tail a correction below ulp(x) (the rounding
+// error of atan2's quotient) added to first order, atan'(x) = 1 / (1 + x^2). fdlibm s_atan.c
+// with its thresholds (0x3fdc0000 = 7/16, 0x3fe60000 = 11/16, 0x3ff30000 = 19/16,
+// 0x40038000 = 39/16, 2^66) as doubles.
+inline double atanNonNegative(double x, double x_tail) {
+  if (x >= 0x1p66) return kAtanHead[3] + kAtanTail[3];
+  if (x < kTinyArgument) return x + x_tail;
+  const double correction = x_tail / (1.0 + x * x);
+  int id = -1;
+  if (x >= 0.4375) {
+    if (x < 0.6875) {
+      id = 0;
+      x = (2.0 * x - 1.0) / (2.0 + x);
+    } else if (x < 1.1875) {
+      id = 1;
+      x = (x - 1.0) / (x + 1.0);
+    } else if (x < 2.4375) {
+      id = 2;
+      x = (x - 1.5) / (1.0 + 1.5 * x);
+    } else {
+      id = 3;
+      x = -1.0 / x;
+    }
+  }
+  const double z = x * x;
+  const double w = z * z;
+  const double odd =
+      z * (kAtan[0] +
+           w * (kAtan[2] + w * (kAtan[4] + w * (kAtan[6] + w * (kAtan[8] + w * kAtan[10])))));
+  const double even =
+      w * (kAtan[1] + w * (kAtan[3] + w * (kAtan[5] + w * (kAtan[7] + w * kAtan[9]))));
+  if (id < 0) return x + (correction - x * (odd + even));
+  return kAtanHead[id] - (((x * (odd + even) - kAtanTail[id]) - x) - correction);
+}
+
+// atan(y / x) for finite y, x > 0 with y <= x 2^60: the quotient q = fl(y / x) and its
+// rounding error (y - q x) / x, exact by TwoProduct after a common power-of-two scaling.
+inline double atanOfQuotient(double y, double x) {
+  const HypotScale scaling = scaleForHypot(y < x ? x : y);
+  const double ys = y * scaling.scale;
+  const double xs = x * scaling.scale;
+  const double quotient = ys / xs;
+  if (!(ys >= xs * 0x1p-60)) return atanNonNegative(quotient, 0.0);  // error not normal
+  const ExactProduct back = exactProduct(quotient, xs);
+  return atanNonNegative(quotient, ((ys - back.product) - back.error) / xs);
 }
 
 }  // namespace detail
@@ -209,14 +284,45 @@ inline double hypotPortable(double a, double b) {
   const detail::HypotScale scaling = detail::scaleForHypot(larger);
   const double x = larger * scaling.scale;
   const double y = smaller * scaling.scale;
-  const detail::ExactSquare x2 = detail::exactSquare(x);
+  const detail::ExactProduct x2 = detail::exactSquare(x);
   const double h = std::sqrt(x2.product + y * y);
-  const detail::ExactSquare y2 = detail::exactSquare(y);
-  const detail::ExactSquare h2 = detail::exactSquare(h);
+  const detail::ExactProduct y2 = detail::exactSquare(y);
+  const detail::ExactProduct h2 = detail::exactSquare(h);
   // x^2 + y^2 - h^2: x2.product - h2.product is exact (Sterbenz: h^2 / 2 <= x^2 <= h^2).
   const double residual =
       ((x2.product - h2.product) + y2.product) + ((x2.error + y2.error) - h2.error);
   return (h + residual / (2.0 * h)) * scaling.unscale;
+}
+
+// atan2(y, x) in [-pi, pi] (fdlibm e_atan2.c, with C99's special values: signed zeros,
+// infinities; NaN in, NaN out). Where fdlibm compares exponents (|y/x| beyond 2^60 either
+// way) this compares |y| with |x| 2^60, which keeps y / x from overflowing. Unlike fdlibm
+// the rounding error of y / x is carried into atan (atanOfQuotient): within 1 ulp.
+inline double atan2Portable(double y, double x) {
+  if (std::isnan(x) || std::isnan(y)) return x + y;
+  const bool y_negative = std::signbit(y);
+  const bool x_negative = std::signbit(x);
+  const double abs_y = std::fabs(y);
+  const double abs_x = std::fabs(x);
+  double angle = 0.0;  // angle of (|y|, x), in [0, pi]
+  if (abs_y == 0.0) {
+    angle = x_negative ? detail::kPi : 0.0;
+  } else if (abs_x == 0.0) {
+    angle = detail::kHalfPi;
+  } else if (std::isinf(abs_x)) {
+    const double quarter = std::isinf(abs_y) ? 0.25 * detail::kPi : 0.0;
+    angle = x_negative ? detail::kPi - quarter : quarter;
+  } else if (std::isinf(abs_y) || abs_y > abs_x * 0x1p60) {
+    angle = detail::kHalfPi;
+  } else if (!x_negative) {
+    angle = detail::atanOfQuotient(abs_y, abs_x);
+  } else if (abs_y > abs_x) {  // (pi/2, 3 pi/4): pi/2 + atan(|x| / |y|), no cancellation
+    angle = detail::kHalfPi + (detail::atanOfQuotient(abs_x, abs_y) + detail::kHalfPiTail);
+  } else {  // [3 pi/4, pi]: pi - atan(|y| / |x|), the subtrahend below pi/4
+    const double base = abs_y < abs_x * 0x1p-60 ? 0.0 : detail::atanOfQuotient(abs_y, abs_x);
+    angle = detail::kPi - (base - detail::kPiTail);
+  }
+  return y_negative ? -angle : angle;
 }
 
 }  // namespace lwr::math
