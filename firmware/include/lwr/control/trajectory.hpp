@@ -18,6 +18,7 @@
 
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
+#include "lwr/math/portable_math.hpp"
 
 namespace lwr::control {
 
@@ -61,9 +62,18 @@ inline TimeScaling minimumJerk(double tau_s, double T_s) {
 
 // Log map of a rotation matrix: angle in [0, pi] and unit axis (axis = e_z at angle 0).
 inline void rotationLog(const Mat3<double>& R, double& angle_rad, Vec3<double>& axis) {
-  const Eigen::AngleAxis<double> aa(R);
-  angle_rad = aa.angle();
-  axis = aa.axis();
+  // Eigen's AngleAxis(R) (via its quaternion), with the portable atan2 instead of libm's
+  // (lwr/math/portable_math.hpp: the same bits on every target).
+  const Eigen::Quaternion<double> q(R);
+  double n = q.vec().norm();
+  if (n < Eigen::NumTraits<double>::epsilon()) n = q.vec().stableNorm();
+  if (n != 0.0) {
+    angle_rad = 2.0 * math::atan2Portable(n, std::abs(q.w()));
+    axis = q.vec() / (q.w() < 0.0 ? -n : n);
+  } else {
+    angle_rad = 0.0;
+    axis = Vec3<double>::UnitX();
+  }
   if (angle_rad < 0.0) {
     angle_rad = -angle_rad;
     axis = -axis;
@@ -75,7 +85,22 @@ inline void rotationLog(const Mat3<double>& R, double& angle_rad, Vec3<double>& 
 }
 
 inline Mat3<double> rotationExp(double angle_rad, const Vec3<double>& axis) {
-  return Eigen::AngleAxis<double>(angle_rad, axis).toRotationMatrix();
+  // Eigen's AngleAxis::toRotationMatrix (Rodrigues) with the portable sin/cos.
+  const math::SinCos sc = math::sinCosRad(angle_rad);
+  const Vec3<double> sin_axis = sc.sin * axis;
+  const Vec3<double> cos1_axis = (1.0 - sc.cos) * axis;
+  Mat3<double> R;
+  double tmp = cos1_axis.x() * axis.y();
+  R(0, 1) = tmp - sin_axis.z();
+  R(1, 0) = tmp + sin_axis.z();
+  tmp = cos1_axis.x() * axis.z();
+  R(0, 2) = tmp + sin_axis.y();
+  R(2, 0) = tmp - sin_axis.y();
+  tmp = cos1_axis.y() * axis.z();
+  R(1, 2) = tmp - sin_axis.x();
+  R(2, 1) = tmp + sin_axis.x();
+  R.diagonal() = (cos1_axis.cwiseProduct(axis)).array() + sc.cos;
+  return R;
 }
 
 class Trajectory {
