@@ -107,7 +107,7 @@ TEST(PortableMath, SinCosWithinOneUlpNearMultiplesOfHalfPi) {
   EXPECT_LE(errors.cos.ulps, 1.0L);
 }
 
-TEST(PortableMath, SinCosSpecialValues) {
+TEST(PortableMath, SinCosOfSignedZerosKeepsTheSign) {
   const SinCos pz = sinCosRad(0.0);
   EXPECT_EQ(pz.sin, 0.0);
   EXPECT_FALSE(std::signbit(pz.sin));
@@ -116,6 +116,9 @@ TEST(PortableMath, SinCosSpecialValues) {
   EXPECT_EQ(nz.sin, 0.0);
   EXPECT_TRUE(std::signbit(nz.sin));  // sin(-0) = -0
   EXPECT_EQ(nz.cos, 1.0);
+}
+
+TEST(PortableMath, SinCosOfTinyAndNonFiniteArguments) {
   for (double x : {DBL_TRUE_MIN, -DBL_TRUE_MIN, 1.0e-310, -DBL_MIN, 1.0e-200, 1.0e-9}) {
     EXPECT_EQ(sinCosRad(x).sin, x) << x;  // |x| < 2^-27: sin x rounds to x
     EXPECT_EQ(sinCosRad(x).cos, 1.0) << x;
@@ -124,6 +127,9 @@ TEST(PortableMath, SinCosSpecialValues) {
     EXPECT_TRUE(std::isnan(sinCosRad(x).sin)) << x;
     EXPECT_TRUE(std::isnan(sinCosRad(x).cos)) << x;
   }
+}
+
+TEST(PortableMath, SinCosOverloadsAgree) {
   EXPECT_EQ(sinRad(1.0), sinCosRad(1.0).sin);
   EXPECT_EQ(cosRad(1.0), sinCosRad(1.0).cos);
   EXPECT_EQ(sinCosRad(1.0f).sin, static_cast<float>(sinCosRad(1.0).sin));

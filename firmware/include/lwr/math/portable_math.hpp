@@ -1,18 +1,18 @@
-// sin, cos and hypot with the same result bits on every IEEE-754 binary64 target
-// (docs/targets.md "Equivalence"). glibc (x86-64 host, aarch64 Linux) and newlib
-// (Cortex-M7) round std::sin/std::cos/std::hypot differently in the last bit, which moved
-// the controller's outputs between host and board. These functions use only + - * /,
+// sin, cos, atan2 and hypot with the same result bits on every IEEE-754 binary64 target
+// (docs/targets.md "Same bits on every target"). glibc (x86-64 host, aarch64 Linux) and
+// newlib (Cortex-M7) round std::sin/cos/atan2/hypot differently in the last bit, which
+// moved the controller's outputs between host and board. These functions use only + - * /,
 // std::sqrt and std::fabs (correctly rounded by IEEE 754), comparisons, double <-> int
 // conversions and, above 2^20 pi/2, std::fmod (exact): with FLT_EVAL_METHOD 0 and no FMA
 // contraction (-ffp-contract=off, toolchain/*.cmake) every target computes the same bits.
 // Loop-free; no heap, no exceptions, no I/O.
 //
-// sin/cos follow Sun's fdlibm 5.3 (public domain: "Developed at SunPro ... Permission to
-// use, copy, modify, and distribute this software is freely granted"), as kept in
-// FreeBSD msun (k_sin.c, k_cos.c, e_rem_pio2.c): Cody-Waite reduction by pi/2 with the
-// three-part 33-bit constants, then the minimax kernels on [-pi/4, pi/4]. Written anew
-// here, without fdlibm's bit tricks (word extraction): the reduction always runs its three
-// steps, which is at least as accurate as fdlibm's early exits.
+// sin/cos/atan follow Sun's fdlibm 5.3 (freely redistributable: "Developed at SunPro ... Permission
+// to use, copy, modify, and distribute this software is freely granted"), as kept in FreeBSD msun
+// (k_sin.c, k_cos.c, e_rem_pio2.c, s_atan.c, e_atan2.c): Cody-Waite reduction by pi/2 with the
+// three-part 33-bit constants, then the minimax kernels on [-pi/4, pi/4]. Written anew here,
+// without fdlibm's bit tricks (word extraction): the reduction always runs its three steps, which
+// is at least as accurate as fdlibm's early exits.
 #pragma once
 
 #include <cmath>
