@@ -17,7 +17,7 @@ extern template SolveStatus solve<7, 8, 1, 7>(const Problem<7, 8, 1, 7>&, Worksp
 // solver, ~19 000 per evaluation x(nu) of the c = 0 cone multiplier search (H + 2 nu F^T F,
 // Cholesky, working-set rebuild, cone assessment), ~600 per active-set step of the tracking
 // solve, ~1 700 per step of the retreat solve (controller_select.cpp). With 6 rounds, 48
-// tracking steps and the retreat's 42 steps the hunted worst tick is ~275 000 of the
+// tracking steps and the retreat's 42 steps the hunted worst tick is ~284 000 of the
 // 320 000 budget. Closed-loop runs of C, D and E with either cone variant never needed more
 // than 6 rounds nor 19 steps (their logs are the same with 10 rounds).
 // A solve stopped at a cap returns kIterationLimit with its best feasible point (if any),
