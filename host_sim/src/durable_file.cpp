@@ -12,7 +12,12 @@ namespace lwr::sim {
 
 namespace {
 
-// write(2) until every byte is out (a regular file may take a write in parts).
+std::runtime_error writeError(const std::string& path) {
+  return std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+}
+
+}  // namespace
+
 bool writeAll(int fd, const char* data, std::size_t n) {
   while (n > 0) {
     const ssize_t w = ::write(fd, data, n);
@@ -23,12 +28,6 @@ bool writeAll(int fd, const char* data, std::size_t n) {
   }
   return true;
 }
-
-std::runtime_error writeError(const std::string& path) {
-  return std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
-}
-
-}  // namespace
 
 void writeFileAtomically(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".tmp";

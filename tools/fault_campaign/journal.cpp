@@ -16,21 +16,6 @@
 
 namespace lwr::campaign {
 
-namespace {
-
-void writeWhole(int fd, const std::string& text, const std::string& path) {
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t w = ::write(fd, text.data() + done, text.size() - done);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
-    done += static_cast<std::size_t>(w);
-  }
-  if (::fsync(fd) != 0) throw std::runtime_error("cannot flush " + path);
-}
-
-}  // namespace
-
 Journal::Journal(const std::string& path, const std::vector<RunRow>& done) : path_(path) {
   std::string text = csvHeaderLine();
   for (const RunRow& r : done) text += csvRowLine(r);
@@ -41,7 +26,11 @@ Journal::Journal(const std::string& path, const std::vector<RunRow>& done) : pat
 
 Journal::~Journal() { ::close(fd_); }
 
-void Journal::append(const RunRow& r) { writeWhole(fd_, csvRowLine(r), path_); }
+void Journal::append(const RunRow& r) {
+  const std::string line = csvRowLine(r);
+  if (!sim::writeAll(fd_, line.data(), line.size()) || ::fsync(fd_) != 0)
+    throw std::runtime_error("cannot append to " + path_ + ": " + std::strerror(errno));
+}
 
 std::vector<RunRow> readJournal(const std::string& path) {
   const CsvLines f = readCsvLines(path);

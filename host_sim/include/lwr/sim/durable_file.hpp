@@ -17,6 +17,9 @@ namespace lwr::sim {
 // Throws std::runtime_error naming the path when it cannot be written.
 void writeFileAtomically(const std::string& path, const std::string& content);
 
+// write(2) until all n bytes are out (a write may take them in parts); false on an error.
+bool writeAll(int fd, const char* data, std::size_t n);
+
 class LineFile {
  public:
   explicit LineFile(const std::string& path);  // throws std::runtime_error
