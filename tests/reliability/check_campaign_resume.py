@@ -32,8 +32,8 @@ def table(out):
     return [r[:wall] + r[wall + 1:] for r in rows]
 
 
-def run(cmd, want_rc):
-    p = subprocess.run(cmd, capture_output=True, text=True)
+def run(cmd, want_rc, env=None):
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if p.returncode != want_rc:
         sys.exit("%s: exit %d, expected %d\n%s%s" % (" ".join(cmd), p.returncode, want_rc,
                                                     p.stdout, p.stderr))
@@ -88,7 +88,9 @@ def main():
     run([campaign, "--out", d("signalled"), "--resume"] + SLICE, 0)
     same("signalled", reference, d("signalled"))
 
-    run(["bash", shards_sh, "2", d("parallel")] + SLICE, 0)
+    # The program under test, not the script's default (build/host/...).
+    env = dict(os.environ, LWR_FAULT_CAMPAIGN=os.path.abspath(campaign))
+    run(["bash", shards_sh, "2", d("parallel")] + SLICE, 0, env)
     same("parallel", reference, d("parallel"))
 
     with open(d("parallel/shard0/campaign.csv")) as f:
