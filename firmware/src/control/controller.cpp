@@ -116,14 +116,16 @@ Command Controller::controlLaw(const TickDynamics& dyn, double now_s, bool obsta
     fallback.faults |= kTrajectoryInvalid;
     return fallback;
   }
-  if (!assembleTrackingQp(dyn, trace.task.xdd_c)) {
+  const TickDynamics at_command = dynamicsAtCommandStart(dyn);
+  if (!assembleTrackingQp(dyn, at_command, trace.task.xdd_c)) {
     fallback.faults |= kModelFailure;
     return fallback;
   }
-  if (!energyStage(dyn, now_s, obstacle_fresh, fallback.faults, trace.obstacle)) return fallback;
+  if (!energyStage(dyn, at_command, now_s, obstacle_fresh, fallback.faults, trace.obstacle))
+    return fallback;
   trace.solve = solveTrackingQp(fallback.faults);
   const Command selected = selectCommand(dyn, fallback, trace, trace.retreat);
-  trace.applied = appliedTrace(dyn, trace.obstacle, selected.tau_Nm);
+  trace.applied = appliedTrace(at_command, trace.obstacle, selected.tau_Nm);
   return selected;
 }
 
@@ -139,6 +141,7 @@ Command Controller::postProcess(const Command& selected) {
   if (clamped) out.faults |= kCommandClamped;
   history_.last_tau = out.tau_Nm;
   history_.have_last_tau = true;
+  history_.pending.push(out.tau_Nm, cfg_.command_timing.delay_ticks);
   return out;
 }
 

@@ -153,4 +153,13 @@ TickDynamics Controller::dynamics(const hal::JointStateMsg& js) const {
                       data_.J_ee,         data_.Jdot_qd_ee, cfg_.dt_s, payload_.mass_in_M_kg};
 }
 
+// The state the new command starts from (command_timing.hpp): the measured one without a
+// delay, else eq. 13 over the commands still to act.
+TickDynamics Controller::dynamicsAtCommandStart(const TickDynamics& dyn) {
+  const int delay = cfg_.command_timing.delay_ticks;
+  if (delay == 0) return dyn;
+  stateAtCommandStart(dyn, history_.pending, delay, command_start_.q_rad, command_start_.qd_rad_s);
+  return withJointState(dyn, command_start_.q_rad, command_start_.qd_rad_s);
+}
+
 }  // namespace lwr::control

@@ -48,8 +48,10 @@ bool Controller::taskStage(const TickDynamics& dyn, double now_s, TaskTrace& tra
 }
 
 // Objective (eq. 16), torque box and joint-limit rows (eq. 12, 13 + braking); the energy
-// row and cone start unused.
-bool Controller::assembleTrackingQp(const TickDynamics& dyn, const Vec6<double>& xdd_c) {
+// row and cone start unused. The task is the measured state's; the limit rows are written
+// from the state at which the command starts to act (command_timing.hpp).
+bool Controller::assembleTrackingQp(const TickDynamics& dyn, const TickDynamics& at_command,
+                                    const Vec6<double>& xdd_c) {
   QpProblem& p = qp_.problem;
   Vec7<double> tau_ref = Vec7<double>::Zero();
   if (cfg_.regularize_to_damped_gravity)
@@ -60,7 +62,7 @@ bool Controller::assembleTrackingQp(const TickDynamics& dyn, const Vec6<double>&
   w.Qr = cfg_.Qr;
   if (!ok(taskCost(dyn, w, xdd_c, tau_ref, p.H, p.f))) return false;
   JointLimitRows rows;
-  if (!ok(jointLimitRows(qp_limits_, dyn, rows))) return false;
+  if (!ok(jointLimitRows(qp_limits_, at_command, rows))) return false;
   p.lb = rows.tau_lb;
   p.ub = rows.tau_ub;
   p.A.topRows<kDof>() = rows.A;
@@ -76,8 +78,8 @@ bool Controller::assembleTrackingQp(const TickDynamics& dyn, const Vec6<double>&
 // Obstacle freshness and the energy constraint (eq. 2-9). False: the tick brakes (no
 // obstacle for too long, or the energy terms could not be formed while the constraint is
 // on); faults says why.
-bool Controller::energyStage(const TickDynamics& dyn, double now_s, bool fresh,
-                             std::uint32_t& faults, ObstacleTrace& trace) {
+bool Controller::energyStage(const TickDynamics& dyn, const TickDynamics& at_command, double now_s,
+                             bool fresh, std::uint32_t& faults, ObstacleTrace& trace) {
   const bool energy_on = cfg_.energy.variant != EnergyVariant::kNone;
   trace.evaluated = true;
   const double age = trace.age_s;
@@ -87,7 +89,7 @@ bool Controller::energyStage(const TickDynamics& dyn, double now_s, bool fresh,
     faults |= kObstacleTimeout;
     return false;
   }
-  if (obstacle_.known()) evaluateContact(dyn, now_s, faults, trace);
+  if (obstacle_.known()) evaluateContact(dyn, at_command, now_s, faults, trace);
   if (energy_on && !trace.contact_ok) {
     faults |= kModelFailure;
     return false;
@@ -97,8 +99,8 @@ bool Controller::energyStage(const TickDynamics& dyn, double now_s, bool fresh,
 
 // Closest points of the tool capsule, the distance used, the contact terms at C (eq. 2, 3,
 // 14), the energy limit (eq. 4-6, 9) and, where it applies, its row or cone in the QP.
-void Controller::evaluateContact(const TickDynamics& dyn, double now_s, std::uint32_t& faults,
-                                 ObstacleTrace& trace) {
+void Controller::evaluateContact(const TickDynamics& dyn, const TickDynamics& at_command,
+                                 double now_s, std::uint32_t& faults, ObstacleTrace& trace) {
   BodyCapsule tool;
   tool.a_m = cfg_.ee_capsule_a_m;
   tool.b_m = cfg_.ee_capsule_b_m;
@@ -139,8 +141,22 @@ void Controller::evaluateContact(const TickDynamics& dyn, double now_s, std::uin
   c.m_eq_kg = m_eq;
   trace.v_m_s = approachVelocity(c.J_C, dyn.qd_rad_s, v_obs_n);
   trace.S_J = signedEnergy(m_eq, trace.v_m_s);
-  trace.limit = energyLimit(trace.d_used_m, cfg_.energy);
-  trace.contact_ok = !trace.limit.applies || addEnergyConstraint(dyn, c, trace.limit.E_lim_J);
+  trace.limit = energyLimit(limitDistance(trace, at_command), cfg_.energy);
+  trace.contact_ok =
+      !trace.limit.applies || addEnergyConstraint(at_command, c, trace.limit.E_lim_J);
+}
+
+// The distance E_lim is taken at. The paper's row compares v at k+1 with E_lim at d_k; when
+// the command acts later or longer (command_timing.hpp), C approaches for D + H more ticks
+// before the last velocity the row bounds: d is shortened by that travel at the larger of
+// the approach speeds now and at the command's start (first order, like eq. 14).
+double Controller::limitDistance(const ObstacleTrace& trace, const TickDynamics& at_command) const {
+  const int extra_ticks = cfg_.command_timing.delay_ticks + cfg_.command_timing.hold_ticks;
+  if (extra_ticks == 0) return trace.d_used_m;
+  const EnergyContact& c = trace.contact;
+  const double v_start = approachVelocity(c.J_C, at_command.qd_rad_s, c.obstacle_velocity_n_m_s);
+  const double v_approach = std::fmax(0.0, std::fmax(trace.v_m_s, v_start));
+  return trace.d_used_m - extra_ticks * at_command.dt_s * v_approach;
 }
 
 // The distance the energy limit uses: the obstacle may have closed it at the worst-case
@@ -195,14 +211,18 @@ bool Controller::addEnergyConstraint(const TickDynamics& dyn, const EnergyContac
   if (cfg_.energy.variant == EnergyVariant::kSignedDirectional) {
     Row7<double> a;
     double ub = 0.0;
-    if (!ok(signedEnergyRow(dyn, contact, E_lim_J, a, ub))) return false;
+    if (!ok(signedEnergyRow(dyn, contact, E_lim_J, cfg_.command_timing, a, ub))) return false;
     p.A.row(kQpEnergyRow) = a;
     p.ubA(kQpEnergyRow) = ub;
     return true;
   }
   EnergyCone<kQpConeDim> cone;
+  // A delay D lets Jdot_v qd act for D + 1 ticks before the velocity the cone bounds (the
+  // cones allow no hold: configure refuses it).
+  EnergyContact delayed = contact;
+  delayed.jdot_qd_m_s2 *= static_cast<double>(cfg_.command_timing.delay_ticks + 1);
   const Status st = cfg_.energy.variant == EnergyVariant::kPointKineticCone
-                        ? pointKineticCone(dyn, contact, E_lim_J, cone)
+                        ? pointKineticCone(dyn, delayed, E_lim_J, cone)
                         : armKineticCone(dyn, E_lim_J, cone);
   if (!ok(st)) return false;
   p.cones[0].F = cone.F;

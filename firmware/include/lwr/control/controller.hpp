@@ -16,6 +16,7 @@
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
 #include "lwr/control/command.hpp"
+#include "lwr/control/command_timing.hpp"
 #include "lwr/control/contact_point.hpp"
 #include "lwr/control/controller_config.hpp"
 #include "lwr/control/energy_constraint.hpp"
@@ -173,6 +174,13 @@ class Controller {
     bool have_last_tau = false;  // the last command written
     Vec7<double> last_tau = Vec7<double>::Zero();
     Vec3<double> last_n = Vec3<double>::UnitX();  // closest-point fallback direction
+    PendingCommands pending{};  // written, not yet acting (command_timing.delay_ticks > 0)
+  };
+  // The joint state at the start of the tick over which this tick's command first acts
+  // (command_timing.hpp; the measured state when there is no delay).
+  struct CommandStart {
+    Vec7<double> q_rad = Vec7<double>::Zero();
+    Vec7<double> qd_rad_s = Vec7<double>::Zero();
   };
   // Payload estimation: estimator state, the freeze decision for the next tick and the
   // estimate added to this tick's M (the m_eq bound).
@@ -220,14 +228,18 @@ class Controller {
   bool updatePayload(const hal::JointStateMsg& js, bool out_of_range, PayloadTrace& trace);
   void keepValidState(const hal::JointStateMsg& js, double now_s, TickTrace& trace);
   TickDynamics dynamics(const hal::JointStateMsg& js) const;
-  // Task and QP.
+  TickDynamics dynamicsAtCommandStart(const TickDynamics& dyn);
+  // Task and QP. dyn: the tick's measured state; at_command: the same tick's dynamics from
+  // the state at which the command starts to act (= dyn without a delay).
   bool taskStage(const TickDynamics& dyn, double now_s, TaskTrace& trace);
-  bool assembleTrackingQp(const TickDynamics& dyn, const Vec6<double>& xdd_c);
-  bool energyStage(const TickDynamics& dyn, double now_s, bool fresh, std::uint32_t& faults,
-                   ObstacleTrace& trace);
-  void evaluateContact(const TickDynamics& dyn, double now_s, std::uint32_t& faults,
-                       ObstacleTrace& trace);
+  bool assembleTrackingQp(const TickDynamics& dyn, const TickDynamics& at_command,
+                          const Vec6<double>& xdd_c);
+  bool energyStage(const TickDynamics& dyn, const TickDynamics& at_command, double now_s,
+                   bool fresh, std::uint32_t& faults, ObstacleTrace& trace);
+  void evaluateContact(const TickDynamics& dyn, const TickDynamics& at_command, double now_s,
+                       std::uint32_t& faults, ObstacleTrace& trace);
   double usedDistance(const ClosestPoints& cp, double now_s, ObstacleTrace& trace) const;
+  double limitDistance(const ObstacleTrace& trace, const TickDynamics& at_command) const;
   void boundNormalUncertainty(const TickDynamics& dyn, const ClosestPoints& cp, double& m_eq_kg,
                               ObstacleTrace& trace) const;
   bool addEnergyConstraint(const TickDynamics& dyn, const EnergyContact& contact, double E_lim_J);
@@ -255,6 +267,7 @@ class Controller {
   ObstacleTracker obstacle_{};
   PayloadTracking payload_{};
   MassInverse mass_inverse_{};
+  CommandStart command_start_{};
   QpStorage qp_{};
 };
 

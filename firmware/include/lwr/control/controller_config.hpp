@@ -3,6 +3,7 @@
 #pragma once
 
 #include "lwr/common/types.hpp"
+#include "lwr/control/command_timing.hpp"
 #include "lwr/control/energy_constraint.hpp"
 #include "lwr/control/joint_limits.hpp"
 #include "lwr/control/payload_estimator.hpp"
@@ -38,6 +39,12 @@ struct ControllerConfig {
 
   // Energy constraint (eq. 4-9, 14, 15).
   EnergyParams energy{};
+
+  // When the written torque acts (command_timing.hpp, docs/controller.md "Command timing"):
+  // a known actuator delay of 0..2 ticks, and up to 3 ticks over which the drive may repeat
+  // a command (FRI: a lost answer). Both 0 (default): the paper's prediction. A hold needs
+  // the signed energy row (the cone variants are refused with hold_ticks > 0).
+  CommandTimingParams command_timing{};
 
   // End-effector geometry: capsule a-b in the link_7 frame, radius.
   Vec3<double> ee_capsule_a_m = Vec3<double>(0.0, 0.0, 0.0);

@@ -36,6 +36,7 @@
 
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
+#include "lwr/control/command_timing.hpp"
 #include "lwr/control/tick_dynamics.hpp"
 #include "lwr/linalg/cholesky.hpp"
 
@@ -140,15 +141,36 @@ inline double predictedApproachVelocity(const TickDynamics& dyn, const EnergyCon
 // Variant kSignedDirectional as one row  a tau <= ub, scaled by 1/dt (units m/s^2):
 //   a = J_C M^-1,  ub = (v_max - J_C qd + n^T pdot_O) / dt + J_C M^-1 b - n^T Jdot_v qd,
 // n^T pdot_O lowered by the uncertainty speed of n.
+//
+// With a command timing (command_timing.hpp) dyn's joint state is the one at the command's
+// start (k + D) and the command may act over j = 1..H+1 ticks; the approach velocity after
+// j ticks, v_j = J_C qd_{k+D} + j dt J_C M^-1 (tau - b) + (D + j) dt n^T Jdot_v qd - n^T pdot_O,
+// bounds the same scalar J_C M^-1 tau, so every v_j <= v_max is ONE row with
+//   ub = min_j (v_max - J_C qd_{k+D} + n^T pdot_O) / (j dt) + J_C M^-1 b - (D + j)/j n^T Jdot_v qd.
+// D = H = 0 is the row above, bit for bit.
 [[nodiscard]] inline Status signedEnergyRow(const TickDynamics& dyn, const EnergyContact& c,
-                                            double E_lim_J, Row7<double>& a, double& ub) {
+                                            double E_lim_J, const CommandTimingParams& timing,
+                                            Row7<double>& a, double& ub) {
   const double dt_s = dyn.dt_s;
-  if (!(c.m_eq_kg > 0.0) || !(dt_s > 0.0) || !std::isfinite(E_lim_J)) return Status::kOutOfRange;
+  if (!(c.m_eq_kg > 0.0) || !(dt_s > 0.0) || !std::isfinite(E_lim_J) || !valid(timing))
+    return Status::kOutOfRange;
   a.noalias() = c.J_C * dyn.Minv;
   const double v_max = maxApproachVelocity(E_lim_J, c.m_eq_kg);
   const double v_obstacle = c.obstacle_velocity_n_m_s - c.normal_uncertainty_speed_m_s;
-  ub = (v_max - c.J_C.dot(dyn.qd_rad_s) + v_obstacle) / dt_s + a.dot(dyn.b) - c.jdot_qd_n_m_s2;
+  const double velocity_margin_m_s = v_max - c.J_C.dot(dyn.qd_rad_s) + v_obstacle;
+  const double a_dot_b = a.dot(dyn.b);
+  for (int j = 1; j <= timing.hold_ticks + 1; ++j) {
+    const double drift_ticks = static_cast<double>(timing.delay_ticks + j) / j;
+    const double ub_j = velocity_margin_m_s / (j * dt_s) + a_dot_b - drift_ticks * c.jdot_qd_n_m_s2;
+    ub = j == 1 ? ub_j : std::fmin(ub, ub_j);
+  }
   return (a.allFinite() && std::isfinite(ub)) ? Status::kOk : Status::kNonFiniteInput;
+}
+
+// The paper's timing: the command acts at once, over one tick.
+[[nodiscard]] inline Status signedEnergyRow(const TickDynamics& dyn, const EnergyContact& c,
+                                            double E_lim_J, Row7<double>& a, double& ub) {
+  return signedEnergyRow(dyn, c, E_lim_J, CommandTimingParams{}, a, ub);
 }
 
 // A cone ||F tau + g|| <= d, CD rows (unused rows zero).
