@@ -9,6 +9,7 @@ the worst joint-velocity ratio and whether the run completed.
 
 usage: /usr/bin/python3 scripts/fri_fault_search.py BUILD_DIR OUT_DIR [--random N]
        [--mutations M] [--duration S] [--port P] [--seed K] [--family all|loss1|burst50]
+       [--command-hold-ticks H]
 """
 import argparse
 import json
@@ -19,7 +20,7 @@ import subprocess
 import sys
 
 
-def run_candidate(build, out, port, duration, c):
+def run_candidate(build, out, port, duration, c, hold_ticks):
     if os.path.exists(out):
         shutil.rmtree(out)
     os.makedirs(out)
@@ -27,6 +28,8 @@ def run_candidate(build, out, port, duration, c):
     remote = [os.path.join(build, "tools/fri_remote/lwr_fri_remote"), scenario,
               "--listen", "127.0.0.1:%d" % (port + 1), "--krc", "127.0.0.1:%d" % port,
               "--timeout-ms", "20", "--connect-timeout-s", "60"]
+    if hold_ticks is not None:
+        remote += ["--command-hold-ticks", str(hold_ticks)]
     flags = ["--fri-loss", "%.4f" % c["loss"], "--fri-duplicate", "%.3f" % c["duplicate"],
              "--fri-reorder", "%.3f" % c["reorder"], "--fri-corrupt", "%.3f" % c["corrupt"],
              "--fri-seed", str(c["seed"])]
@@ -100,6 +103,9 @@ def main():
     ap.add_argument("--duration", type=float, default=8.0)
     ap.add_argument("--port", type=int, default=49970)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--command-hold-ticks", type=int, default=None, choices=[0, 1, 2, 3],
+                    help="lost answers in a row the controller allows for (default: "
+                         "lwr_fri_remote's)")
     ap.add_argument("--family", choices=["all", "loss1", "burst50"], default="all",
                     help="all: any traffic faults; loss1: 1%% loss, any seed; burst50: 50 ms "
                          "bursts, any period >= 1 s")
@@ -112,7 +118,8 @@ def main():
         else:
             worst = max(results, key=lambda r: r[1]["score"])[0]
             c, how = mutate(rng, worst, a.family), "mutation"
-        r = run_candidate(a.build, os.path.join(a.out, "run"), a.port, a.duration, c)
+        r = run_candidate(a.build, os.path.join(a.out, "run"), a.port, a.duration, c,
+                          a.command_hold_ticks)
         results.append((c, r))
         print("%2d %-8s score %.3f %s %s" % (i, how, r["score"], json.dumps(r), json.dumps(c)),
               flush=True)

@@ -29,6 +29,23 @@ double nonNegative(const TomlReader& r, const std::string& key, double def) {
   return v;
 }
 
+// When the command acts (command_timing.hpp, docs/controller.md "Command timing").
+control::CommandTimingParams commandTiming(const TomlReader& r, control::EnergyVariant variant) {
+  control::CommandTimingParams t;
+  t.delay_ticks = r.integer("actuator_delay_ticks", 0);
+  if (t.delay_ticks < 0 || t.delay_ticks > control::kMaxActuatorDelayTicks)
+    r.fail("actuator_delay_ticks", "must be 0, 1 or 2");
+  t.hold_ticks = r.integer("command_hold_ticks", 0);
+  if (t.hold_ticks < 0 || t.hold_ticks > control::kMaxCommandHoldTicks)
+    r.fail("command_hold_ticks", "must be 0..3");
+  const bool cone = variant == control::EnergyVariant::kPointKineticCone ||
+                    variant == control::EnergyVariant::kArmKineticCone;
+  if (cone && t.hold_ticks > 0)
+    r.fail("command_hold_ticks",
+           "needs variant = \"signed_directional\" (a cone cannot cover the holds)");
+  return t;
+}
+
 }  // namespace
 
 ControllerSetup buildControllerSetup(const Scenario& sc) {
@@ -98,6 +115,7 @@ ControllerSetup buildControllerSetup(const Scenario& sc) {
   c.ee_capsule_a_m = vec3Or(r, "ee_capsule_a_m", c.ee_capsule_a_m);
   c.ee_capsule_b_m = vec3Or(r, "ee_capsule_b_m", c.ee_capsule_b_m);
   c.ee_radius_m = nonNegative(r, "ee_radius_m", c.ee_radius_m);
+  c.command_timing = commandTiming(r, c.energy.variant);
 
   control::TrajectoryParams& tp = s.trajectory;
   const TrajectorySpec& ts = sc.trajectory;

@@ -3,6 +3,7 @@
 // responses), not against values printed by the code.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "lwr/sim/faults/fault_injection.hpp"
@@ -245,6 +246,39 @@ TEST(ActuatorInjector, SaturationLagAndDelay) {
       EXPECT_DOUBLE_EQ(y[0], k < 3 ? 0.0 : static_cast<double>(k - 3));
     }
   }
+}
+
+// Lost commands: every output is either the new command or the one passed before it, holds
+// last 1..hold_max_ticks ticks, and their share matches the statement (p per free tick,
+// mean length (1 + max) / 2).
+TEST(ActuatorInjector, HeldCommandsRepeatTheLastTorqueForBoundedRuns) {
+  Vec7<double> tau_max = Vec7<double>::Constant(1e6);
+  f::ActuatorFaults cfg;
+  cfg.hold_probability = 0.01;
+  cfg.hold_max_ticks = 3;
+  f::ActuatorInjector a(cfg, tau_max, kDt, 77);
+  const int n = 200000;
+  double last_out = -1.0;
+  int run = 0, max_run = 0, held = 0, holds = 0;
+  for (int k = 0; k < n; ++k) {
+    const double y = a.apply(Vec7<double>::Constant(static_cast<double>(k)))[0];
+    if (y == static_cast<double>(k)) {
+      run = 0;
+    } else {
+      ASSERT_EQ(y, last_out) << k;  // repeats exactly the torque applied the tick before
+      if (run == 0) ++holds;
+      ++run;
+      ++held;
+      max_run = std::max(max_run, run);
+    }
+    last_out = y;
+  }
+  EXPECT_EQ(max_run, 3);
+  EXPECT_EQ(a.heldTicks(), held);
+  // Holds start with p = 0.01 on ticks after a passed one: about n p / (1 + p (mean + 1))
+  // = 1942 of them, mean length 2.
+  EXPECT_NEAR(holds, n * 0.01 / (1.0 + 0.01 * 3.0), 5.0 * std::sqrt(n * 0.01));
+  EXPECT_NEAR(static_cast<double>(held) / holds, 2.0, 0.1);
 }
 
 TEST(TickInjector, ScheduledMissesSkipExactlyNTicks) {

@@ -38,6 +38,10 @@ struct Statement {
   // controller estimates it online in [0, payload_max_kg] (payload_estimator.hpp).
   bool payload_estimation = false;
   Eigen::Vector3d payload_com_m = Eigen::Vector3d::Zero();
+  // The drive's timing (-> command_timing, command_timing.hpp): a known command delay, and
+  // the longest run of lost commands the drive repeats its last torque over.
+  int actuator_delay_ticks = 0;
+  int command_hold_ticks = 0;
 };
 
 // Distance margin per stated sigma: the distance error of an isotropic per-axis Gaussian

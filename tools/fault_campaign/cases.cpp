@@ -135,6 +135,33 @@ void payloadCases(CaseList& L) {
   }
 }
 
+// The drive's timing, stated to the controller (boundable): a known command delay of 1 or 2
+// ticks (an FRI round trip), and lost commands the drive bridges by repeating its last torque
+// for at most 2 ticks (command_timing.hpp).
+void driveTimingCases(CaseList& L) {
+  const auto B = Category::kBoundable;
+  for (int d : {1, 2}) {
+    f::FaultConfig c;
+    c.actuator.delay_ticks = d;
+    Statement st;
+    st.actuator_delay_ticks = d;
+    char n[64];
+    std::snprintf(n, sizeof n, "torque_delay_%dtick_told", d);
+    L.add(n, B, c, "command applied this many ticks late; controller told the delay", 1, st);
+  }
+  {
+    f::FaultConfig c;
+    c.actuator.hold_probability = 0.01;
+    c.actuator.hold_max_ticks = 2;
+    Statement st;
+    st.command_hold_ticks = 2;
+    L.add("command_lost_1%_told", B, c,
+          "1 % of ticks start a run of 1-2 lost commands (the drive repeats its last torque); "
+          "controller told the longest run, 2 ticks",
+          2, st);
+  }
+}
+
 // Other faults (reported; command checks apply): obstacle sensor faults beyond its
 // statement.
 void obstacleBeyondStatementCases(CaseList& L) {
@@ -230,6 +257,14 @@ void actuatorAndTickCases(CaseList& L) {
     c.actuator.delay_ticks = 2;
     L.add("torque_delay_2ticks", O, c, "command applied 2 ticks late");
   }
+  {
+    f::FaultConfig c;
+    c.actuator.hold_probability = 0.01;
+    c.actuator.hold_max_ticks = 2;
+    L.add("command_lost_1%", O, c,
+          "1 % of ticks start a run of 1-2 lost commands (the drive repeats its last torque); "
+          "controller not told");
+  }
   for (int n : {1, 3, 5}) {
     f::FaultConfig c;
     for (double t : {2.0, 3.0, 3.5, 4.0, 4.5, 5.0}) c.ticks.scheduled.push_back({t, n});
@@ -285,6 +320,7 @@ CaseList sensorAndPlantCases() {
   CaseList L;
   obstacleSensorCases(L);
   payloadCases(L);
+  driveTimingCases(L);
   obstacleBeyondStatementCases(L);
   jointSensorCases(L);
   actuatorAndTickCases(L);

@@ -169,6 +169,8 @@ bool applyStatement(const Statement& s, control::ControllerConfig& cfg) {
       cfg.obstacle_filter_time_constant_s = kNoisySensorFilterTimeConstant_s;
   }
   cfg.payload_max_kg = std::max(cfg.payload_max_kg, s.payload_max_kg);
+  cfg.command_timing.delay_ticks = std::max(cfg.command_timing.delay_ticks, s.actuator_delay_ticks);
+  cfg.command_timing.hold_ticks = std::max(cfg.command_timing.hold_ticks, s.command_hold_ticks);
   if (s.payload_estimation) {
     if (!s.payload_com_m.allFinite()) return false;
     cfg.payload_estimator.enabled = true;

@@ -2,9 +2,10 @@
 //   lwr_fri_remote SCENARIO.toml [--listen A.B.C.D:PORT] [--krc A.B.C.D[:PORT]]
 //                  [--timeout-ms T] [--connect-timeout-s S] [--gravity measurement|model]
 //                  [--velocity torque|difference] [--velocity-cutoff-hz F] [--max-missing N]
-//                  [--stats FILE]
+//                  [--command-hold-ticks H] [--stats FILE]
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -27,7 +28,7 @@ constexpr const char* kUsage =
     "usage: lwr_fri_remote SCENARIO.toml [--listen A.B.C.D:PORT] [--krc A.B.C.D[:PORT]]\n"
     "                      [--timeout-ms T] [--connect-timeout-s S] [--gravity measurement|model]\n"
     "                      [--velocity torque|difference] [--velocity-cutoff-hz F] [--max-missing "
-    "N] [--stats FILE]\n"
+    "N] [--command-hold-ticks H] [--stats FILE]\n"
     "       lwr_fri_remote --help\n";
 
 void printHelp() {
@@ -50,6 +51,10 @@ void printHelp() {
       "                          or difference (second-order backward difference)\n"
       "  --velocity-cutoff-hz F  low-pass after differentiating the angles (default 0: none)\n"
       "  --max-missing N         missed measurements in a row before the arm is held (20)\n"
+      "  --command-hold-ticks H  the KRC repeats its last command when an answer is lost: the\n"
+      "                          energy row allows for runs of up to H (0..3) lost answers\n"
+      "                          (default: the scenario's command_hold_ticks, at least 1 with\n"
+      "                          the signed energy row)\n"
       "  --stats FILE            write the packet statistics as JSON (atomically)\n"
       "Exit status: 0 when the KRC ended the session, 1 on a failure, 2 on a usage error,\n"
       "128+N when stopped by signal N.\n",
@@ -74,6 +79,7 @@ struct Arguments {
   std::string stats_file;
   lwr::hal::fri::BackendConfig backend{};
   lwr::tools::RemoteOptions remote{};
+  int command_hold_ticks = -1;  // -1: default (holdTicksFor)
 };
 
 bool parseNumber(const char* flag, const char* text, double lo, double hi, double& out) {
@@ -138,6 +144,14 @@ int parseArguments(int argc, char** argv, Arguments& a) {
     } else if (f == "--max-missing" && has_value) {
       if (!parseNumber("--max-missing", argv[++i], 1.0, 1e6, x)) return 2;
       a.backend.max_consecutive_missing = static_cast<std::uint32_t>(x);
+    } else if (f == "--command-hold-ticks" && has_value) {
+      long h = 0;
+      if (!lwr::cli::parseLong(argv[++i], 0, lwr::control::kMaxCommandHoldTicks, h)) {
+        std::fprintf(stderr, "lwr_fri_remote: --command-hold-ticks: '%s' is not an integer 0..%d\n",
+                     argv[i], lwr::control::kMaxCommandHoldTicks);
+        return 2;
+      }
+      a.command_hold_ticks = static_cast<int>(h);
     } else if (f == "--stats" && has_value) {
       a.stats_file = argv[++i];
     } else if (!f.empty() && f[0] != '-' && a.scenario.empty()) {
@@ -153,6 +167,15 @@ int parseArguments(int argc, char** argv, Arguments& a) {
     return 2;
   }
   return 0;
+}
+
+// Over FRI a lost answer makes the KRC repeat the last command (docs/fri.md §4.6), so the
+// energy row allows for one by default; the cone variants cannot (command_timing.hpp).
+int holdTicksFor(const lwr::control::ControllerConfig& cfg, int requested) {
+  if (requested >= 0) return requested;
+  const int from_scenario = cfg.command_timing.hold_ticks;
+  const bool signed_row = cfg.energy.variant == lwr::control::EnergyVariant::kSignedDirectional;
+  return signed_row ? std::max(from_scenario, 1) : from_scenario;
 }
 
 }  // namespace
@@ -172,6 +195,8 @@ int main(int argc, char** argv) {
   args.backend.session.joint_limit_rad =
       controller->model().q_max_rad.cwiseMax(-controller->model().q_min_rad);
   args.backend.session.tau_max_Nm = scenario.setup.config.limits.tau_max_Nm;
+  scenario.setup.config.command_timing.hold_ticks =
+      holdTicksFor(scenario.setup.config, args.command_hold_ticks);
   TelemetrySource telemetry;
   lwr::hal::fri::FriRobotHardware backend(args.backend, &telemetry);
   lwr::app::ApplicationLoop app(*controller, backend);

@@ -78,8 +78,15 @@ struct ActuatorFaults {
   double saturation_fraction = 1.0;  // |tau_applied_i| <= fraction * tau_max_i
   double lag_time_constant_s = 0.0;  // first-order lag (0: none)
   int delay_ticks = 0;               // pure transport delay of the command, ticks
+  // Lost commands (KUKA FRI: an answer that does not arrive in time): on a tick after one
+  // whose command arrived, with this probability the drive starts repeating the torque it
+  // applied the tick before, for a uniform 1..hold_max_ticks ticks (the new commands of
+  // those ticks are lost). Runs of lost commands are therefore at most hold_max_ticks long.
+  double hold_probability = 0.0;
+  int hold_max_ticks = 1;
   bool anyActive() const {
-    return saturation_fraction < 1.0 || lag_time_constant_s > 0.0 || delay_ticks > 0;
+    return saturation_fraction < 1.0 || lag_time_constant_s > 0.0 || delay_ticks > 0 ||
+           hold_probability > 0.0;
   }
 };
 
@@ -232,8 +239,9 @@ class JointSensorInjector {
 // ---------------------------------------------------------------------------------------
 class ActuatorInjector {
  public:
-  ActuatorInjector(const ActuatorFaults& f, const Vec7<double>& tau_max_Nm, double dt_s)
-      : f_(f), tau_max_Nm_(tau_max_Nm), dt_s_(dt_s) {}
+  ActuatorInjector(const ActuatorFaults& f, const Vec7<double>& tau_max_Nm, double dt_s,
+                   std::uint64_t seed = 1)
+      : f_(f), tau_max_Nm_(tau_max_Nm), dt_s_(dt_s), rng_(seed) {}
 
   // Command written by the firmware this tick -> torque the motors apply during the tick.
   Vec7<double> apply(const Vec7<double>& tau_cmd_Nm) {
@@ -247,6 +255,7 @@ class ActuatorInjector {
         u.setZero();  // nothing has reached the drive yet
       }
     }
+    u = holdOrPass(u);
     if (f_.lag_time_constant_s > 0.0) {
       // Implicit Euler of T y' = u - y: unconditionally stable, exact step response shape.
       const double a = dt_s_ / (f_.lag_time_constant_s + dt_s_);
@@ -260,12 +269,34 @@ class ActuatorInjector {
     return u;
   }
 
+  long heldTicks() const { return held_ticks_; }  // ticks on which a command was lost
+
  private:
+  // A lost command: the drive keeps the torque of the tick before.
+  Vec7<double> holdOrPass(const Vec7<double>& u) {
+    if (f_.hold_probability <= 0.0) return u;
+    if (hold_remaining_ == 0 && !held_last_tick_ && rng_.bernoulli(f_.hold_probability))
+      hold_remaining_ = rng_.uniformInt(1, std::max(1, f_.hold_max_ticks));
+    held_last_tick_ = hold_remaining_ > 0;
+    if (held_last_tick_) {
+      --hold_remaining_;
+      ++held_ticks_;
+      return last_passed_;
+    }
+    last_passed_ = u;
+    return u;
+  }
+
   ActuatorFaults f_;
   Vec7<double> tau_max_Nm_;
   double dt_s_;
+  Rng rng_;
   Vec7<double> lag_state_ = Vec7<double>::Zero();
   std::deque<Vec7<double>> delay_line_;
+  Vec7<double> last_passed_ = Vec7<double>::Zero();
+  int hold_remaining_ = 0;
+  bool held_last_tick_ = false;
+  long held_ticks_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------

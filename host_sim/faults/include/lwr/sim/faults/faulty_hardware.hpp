@@ -38,7 +38,7 @@ class FaultyRobotHardware final : public hal::RobotHardware {
         cfg_(cfg),
         obstacle_(cfg.obstacle, dt_s, cfg.seed * 4u + 1u),
         joint_(cfg.joint, dt_s, cfg.seed * 4u + 2u),
-        actuator_(cfg.actuator, tau_max_Nm, dt_s),
+        actuator_(cfg.actuator, tau_max_Nm, dt_s, cfg.seed * 4u + 4u),
         ticks_(cfg.ticks, dt_s, cfg.seed * 4u + 3u),
         dt_s_(dt_s) {}
   ~FaultyRobotHardware() = default;
