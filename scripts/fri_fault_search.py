@@ -9,7 +9,7 @@ the worst joint-velocity ratio and whether the run completed.
 
 usage: /usr/bin/python3 scripts/fri_fault_search.py BUILD_DIR OUT_DIR [--random N]
        [--mutations M] [--duration S] [--port P] [--seed K] [--family all|loss1|burst50]
-       [--command-hold-ticks H]
+       [--command-hold-ticks H] [--candidate JSON]
 """
 import argparse
 import json
@@ -109,7 +109,19 @@ def main():
     ap.add_argument("--family", choices=["all", "loss1", "burst50"], default="all",
                     help="all: any traffic faults; loss1: 1%% loss, any seed; burst50: 50 ms "
                          "bursts, any period >= 1 s")
+    ap.add_argument("--candidate", metavar="JSON",
+                    help="run only this candidate, e.g. '{\"loss\": 0.01, \"seed\": 66173}' "
+                         "(missing fields: no such fault)")
     a = ap.parse_args()
+    if a.candidate:
+        c = {"loss": 0.0, "burst_period": 0.0, "burst_length": 0.05, "duplicate": 0.0,
+             "reorder": 0.0, "corrupt": 0.0, "seed": 1}
+        c.update(json.loads(a.candidate))
+        r = run_candidate(a.build, os.path.join(a.out, "run"), a.port, a.duration, c,
+                          a.command_hold_ticks)
+        print("score %.3f (above 1 breaks the criterion) %s %s" % (r["score"], json.dumps(r),
+                                                                  json.dumps(c)))
+        return 1 if r["score"] > 1.0 else 0
     rng = random.Random(a.seed)
     results = []
     for i in range(a.random + a.mutations):

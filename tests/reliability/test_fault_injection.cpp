@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "lwr/sim/faults/fault_injection.hpp"
+#include "lwr/sim/faults/plant_faults.hpp"
 #include "lwr/sim/faults/rng.hpp"
 
 namespace f = lwr::sim::faults;
@@ -313,4 +314,41 @@ TEST(TickInjector, RandomMissesAreAtMostMaxTicksLong) {
   // A random miss starts only after a tick that ran, so no run is longer than 5 ticks.
   EXPECT_LE(longest, 5);
   EXPECT_GT(ti.skippedTicks(), 100);
+}
+
+// A walk with bounded acceleration: from rest at start_m to rest at target_m, speed never
+// above speed_m_s, the reported velocity (the path's slope) changing by at most a x 5 ms
+// between 5 ms samples; checked on the path the simulator interpolates, at 1 ms.
+TEST(HumanApproach, BoundedAccelerationWalkStartsAndStopsAtRest) {
+  for (double v : {0.5, 1.6, 2.5}) {
+    f::HumanApproach h;
+    h.start_m = Eigen::Vector3d(0.45, 1.6, 0.4);
+    h.target_m = Eigen::Vector3d(0.45, 0.15, 0.4);
+    h.speed_m_s = v;
+    h.start_time_s = 1.0;
+    h.max_accel_m_s2 = 2.0;
+    const lwr::sim::ObstacleSpec o = f::makeHumanObstacle(h);
+    const double L = (h.target_m - h.start_m).norm();
+    const double v_peak = std::min(v, std::sqrt(2.0 * L));
+    const double T = v_peak / 2.0 + L / v_peak;
+    EXPECT_NEAR(o.path_t_s.back() - o.path_t_s.front(), T, 1e-12) << v;
+    EXPECT_EQ((o.positionAt(0.5) - h.start_m).norm(), 0.0);
+    EXPECT_LT((o.positionAt(1.0 + T + 0.5) - h.target_m).norm(), 1e-12);
+    double max_speed = 0.0, max_step = 0.0;
+    Eigen::Vector3d last = o.velocityAt(1.0);
+    for (int k = 0; k <= static_cast<int>((T + 0.1) / kDt); ++k) {
+      const Eigen::Vector3d vel = o.velocityAt(1.0 + k * kDt);
+      max_speed = std::max(max_speed, vel.norm());
+      max_step = std::max(max_step, (vel - last).norm());
+      last = vel;
+    }
+    EXPECT_LE(max_speed, v_peak + 1e-9) << v;
+    EXPECT_GT(max_speed, 0.95 * v_peak) << v;
+    EXPECT_LE(max_step, 2.0 * 0.005 + 1e-9) << v;  // a x one sample
+    EXPECT_EQ(o.velocityAt(1.0 + T + 0.01).norm(), 0.0);
+  }
+  f::HumanApproach jump;  // default: no bound, full speed from the first tick
+  const lwr::sim::ObstacleSpec o = f::makeHumanObstacle(jump);
+  EXPECT_EQ(o.path_t_s.size(), 2u);
+  EXPECT_NEAR(o.velocityAt(jump.start_time_s + 1e-3).norm(), jump.speed_m_s, 1e-12);
 }

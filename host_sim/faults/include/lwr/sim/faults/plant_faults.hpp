@@ -92,10 +92,33 @@ struct HumanApproach {
   double speed_m_s = 1.6;                                     // ISO/TS 15066 walking speed
   double start_time_s = 0.0;                                  // held at start_m before
   double radius_m = 0.12;
+  // The person speeds up from rest and slows down to a stop at target with at most this
+  // acceleration (trapezoidal speed profile; triangular when the way is too short to reach
+  // speed_m_s). <= 0 (default, the campaign's humans): constant speed from the first tick,
+  // a jump from rest to full speed.
+  double max_accel_m_s2 = 0.0;
 };
 
-// A sphere obstacle moving start -> target at constant speed (piecewise-linear path of the
-// simulator: held before the first and after the last point).
+// Time from rest to speed_m_s (0 without an acceleration bound).
+inline double humanRampTime(const HumanApproach& h) {
+  return h.max_accel_m_s2 > 0.0 ? h.speed_m_s / h.max_accel_m_s2 : 0.0;
+}
+
+// Distance walked after t seconds of the walk (trapezoidal profile, length L).
+inline double humanDistanceAt(const HumanApproach& h, double L, double t) {
+  const double a = h.max_accel_m_s2;
+  const double v = std::min(h.speed_m_s, std::sqrt(a * L));  // peak speed
+  const double t_ramp = v / a;
+  const double t_cruise = (L - v * t_ramp) / v;
+  if (t <= t_ramp) return 0.5 * a * t * t;
+  if (t <= t_ramp + t_cruise) return 0.5 * v * t_ramp + v * (t - t_ramp);
+  const double t_left = std::max(0.0, 2.0 * t_ramp + t_cruise - t);
+  return L - 0.5 * a * t_left * t_left;
+}
+
+// A sphere obstacle walking start -> target (the simulator's piecewise-linear path, held
+// before the first and after the last point). With an acceleration bound the profile is
+// sampled every 5 ms: the reported velocity changes by at most a x 5 ms per sample.
 inline ObstacleSpec makeHumanObstacle(const HumanApproach& h) {
   ObstacleSpec o;
   o.name = "human";
@@ -103,9 +126,25 @@ inline ObstacleSpec makeHumanObstacle(const HumanApproach& h) {
   o.radius_m = h.radius_m;
   o.position_m = h.start_m;
   const double L = (h.target_m - h.start_m).norm();
-  const double T = h.speed_m_s > 0.0 ? L / h.speed_m_s : 0.0;
-  o.path_t_s = {h.start_time_s, h.start_time_s + T};
-  o.path_p_m = {h.start_m, h.target_m};
+  if (!(h.speed_m_s > 0.0) || !(L > 0.0)) {
+    o.path_t_s = {h.start_time_s};
+    o.path_p_m = {h.start_m};
+    return o;
+  }
+  if (!(h.max_accel_m_s2 > 0.0)) {
+    o.path_t_s = {h.start_time_s, h.start_time_s + L / h.speed_m_s};
+    o.path_p_m = {h.start_m, h.target_m};
+    return o;
+  }
+  const double v = std::min(h.speed_m_s, std::sqrt(h.max_accel_m_s2 * L));
+  const double T = v / h.max_accel_m_s2 + L / v;  // 2 ramps of v/a cover v^2/a of L
+  constexpr double kSample_s = 0.005;
+  const int n = static_cast<int>(std::ceil(T / kSample_s));
+  for (int i = 0; i <= n; ++i) {
+    const double t = std::min(T, i * kSample_s);
+    o.path_t_s.push_back(h.start_time_s + t);
+    o.path_p_m.push_back(h.start_m + (humanDistanceAt(h, L, t) / L) * (h.target_m - h.start_m));
+  }
   return o;
 }
 
