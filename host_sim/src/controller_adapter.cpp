@@ -83,6 +83,7 @@ ControllerSetup buildControllerSetup(const Scenario& sc) {
   c.null_damping_1_s = nonNegative(r, "null_damping_1_s", c.null_damping_1_s);
   c.brake_damping_1_s = nonNegative(r, "brake_damping_1_s", c.brake_damping_1_s);
   c.max_obstacle_speed_m_s = nonNegative(r, "max_obstacle_speed_m_s", c.max_obstacle_speed_m_s);
+  c.max_obstacle_accel_m_s2 = nonNegative(r, "max_obstacle_accel_m_s2", c.max_obstacle_accel_m_s2);
   const std::string lm = r.string("limit_mode", "braking");
   if (lm == "braking") {
     c.limits.mode = control::LimitMode::kBraking;

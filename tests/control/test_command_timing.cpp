@@ -101,12 +101,15 @@ TEST(CommandTiming, NoDelayNoHoldIsThePapersRowBitForBit) {
 }
 
 // The row holds <=> the approach velocity after every possible hold (1..H+1 ticks of the
-// command, after D ticks of pending ones) is at most v_max: brute force on the frozen model.
+// command, after D ticks of pending ones; the obstacle speeding up towards C at its bound)
+// is at most v_max: brute force on the frozen model.
 TEST(CommandTiming, SignedRowBoundsTheVelocityAfterEveryHold) {
   std::mt19937 rng(47);
   int allowed = 0, refused = 0, decided_by_a_hold = 0;
   for (int trial = 0; trial < 200; ++trial) {
-    const RandomTick t = randomTick(rng);
+    RandomTick t = randomTick(rng);
+    const double accel = trial % 2 == 0 ? 0.0 : 5.0 * (trial % 7);
+    t.contact.obstacle_accel_m_s2 = accel;
     CommandTimingParams timing;
     timing.delay_ticks = trial % (kMaxActuatorDelayTicks + 1);
     timing.hold_ticks = (trial / 3) % (kMaxCommandHoldTicks + 1);
@@ -122,9 +125,9 @@ TEST(CommandTiming, SignedRowBoundsTheVelocityAfterEveryHold) {
       Vec7<double> qd = t.dyn.qd;  // the state at the command's start (the view's)
       for (int j = 1; j <= timing.hold_ticks + 1; ++j) {
         qd += t.dyn.dt_s * t.dyn.M.lu().solve(tau - t.dyn.b);
-        const double v = t.contact.J_C.dot(qd) +
-                         (timing.delay_ticks + j) * t.dyn.dt_s * t.contact.jdot_qd_n_m_s2 -
-                         t.contact.obstacle_velocity_n_m_s;
+        const double ahead_s = (timing.delay_ticks + j) * t.dyn.dt_s;
+        const double v_obstacle = t.contact.obstacle_velocity_n_m_s - accel * ahead_s;
+        const double v = t.contact.J_C.dot(qd) + ahead_s * t.contact.jdot_qd_n_m_s2 - v_obstacle;
         if (v - v_max > worst) {
           worst = v - v_max;
           worst_j = j;

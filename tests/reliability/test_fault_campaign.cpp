@@ -5,8 +5,10 @@
 // Criteria:
 //  1. every run: the command is finite and within tau_max at every tick;
 //  2. boundable faults (noise within the stated sigma, dropouts, latency <= 50 ms, payload
-//     <= 3 kg) and the baseline: plant max(S - E_lim) <= max(1e-3 J, 5 % E_lim), or the
-//     controller had flagged a fault and was braking within the 50 ms before;
+//     <= 3 kg, a stated drive delay or run of lost commands), the baseline and people
+//     walking at <= 1.6 m/s with a stated bounded acceleration (until their first contact):
+//     plant max(S - E_lim) <= max(1e-3 J, 5 % E_lim), or the controller had flagged a fault
+//     and was braking within the 50 ms before;
 //  3. humans (incl. faster than the arm can brake): a contact has a finite contact energy
 //     in the report (the EE's and that of the body that touches) and the controller was
 //     braking (braking mode or energy row binding) in >= 90 % of the 100 ms before the
@@ -145,6 +147,18 @@ TEST(FaultCampaign, HumanContactReportsEnergyAndBraking) {
         100.0 * r.pre_contact_retreat_fraction, r.pre_contact_max_torque_ratio);
   }
   std::printf("human runs with contact in this shard: %d\n", contacts);
+}
+
+// People walking at most 1.6 m/s with a bounded, stated acceleration: criterion 2 up to their
+// first contact with the arm (criteria.cpp checkRow; after it they move the arm).
+TEST(FaultCampaign, WalkingPeopleKeepTheEnergyCriterionUntilTheyTouchTheArm) {
+  int walking = 0;
+  for (const auto& r : rows()) {
+    if (r.category != c::Category::kHumanFast || !(r.human_speed_m_s <= 1.6)) continue;
+    ++walking;
+    EXPECT_TRUE(c::checkRow(r).empty()) << r.scenario << "/" << r.fault << ": " << c::checkRow(r);
+  }
+  std::printf("walking people in this shard: %d\n", walking);
 }
 
 TEST(FaultCampaign, HumanFasterThanBrakingRetreatsAtFullAvailableTorque) {

@@ -42,6 +42,8 @@ struct Statement {
   // the longest run of lost commands the drive repeats its last torque over.
   int actuator_delay_ticks = 0;
   int command_hold_ticks = 0;
+  // A bound on how fast the person can speed up (-> max_obstacle_accel_m_s2).
+  double obstacle_accel_m_s2 = 0.0;
 };
 
 // Distance margin per stated sigma: the distance error of an isotropic per-axis Gaussian

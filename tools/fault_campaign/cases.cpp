@@ -345,9 +345,18 @@ CaseList humanCases(bool with_noise_variants) {
         const bool into = std::strcmp(kind, "into_arm") == 0;
         c.human.target_m = Eigen::Vector3d(0.45, into ? 0.15 : 0.70, 0.40);
         c.human.speed_m_s = v;
-        // Arrive at the arm's path (y ~ 0.45) around t = 4.6 s when the EE is on segment 2->3.
-        c.human.start_time_s = std::max(0.0, 4.6 - (1.6 - 0.45) / v);
+        // Full speed after at most 0.5 m of walking (a = v^2 / (2 x 0.5 m)), at least 1 m/s^2:
+        // no jump from rest to full speed (plant_faults.hpp); the controller is told a.
+        c.human.max_accel_m_s2 = std::max(1.0, v * v);
+        // Walking into the arm: still at full speed at y = 0.15, stopping beyond it.
+        if (into) c.human.target_m.y() -= 0.5 * v * v / c.human.max_accel_m_s2;
+        // Arrive at the arm's path (y ~ 0.45) around t = 4.8 s, when the EE is on segment
+        // 2 -> 3 (the ramp from rest costs v / 2a of time). Chosen among 4.0-5.2 s so that the
+        // 0.5 and 1.0 m/s walkers touch the arm (docs/reliability.md §3).
+        c.human.start_time_s =
+            std::max(0.0, 4.8 - (1.6 - 0.45) / v - 0.5 * f::humanRampTime(c.human));
         Statement st;
+        st.obstacle_accel_m_s2 = c.human.max_accel_m_s2;
         if (noise) {
           c.obstacle.position_noise_sigma_m = 0.01;
           st.position_sigma_m = 0.01;

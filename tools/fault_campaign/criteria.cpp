@@ -9,6 +9,10 @@
 
 namespace lwr::campaign {
 
+namespace {
+constexpr double kWalkingSpeed_m_s = 1.6;
+}  // namespace
+
 void markTaskCompletion(std::vector<RunRow>& rows) {
   std::map<std::string, int> base;
   for (const auto& r : rows)
@@ -24,7 +28,12 @@ std::string checkRow(const RunRow& r) {
   char b[256];
   if (r.non_finite_command_ticks > 0) return "non-finite torque command";
   if (r.out_of_limit_command_ticks > 0) return "torque command beyond tau_max";
-  if (r.category == Category::kBoundable || r.category == Category::kBaseline) {
+  // People walking at most at ISO/TS 15066's 1.6 m/s, with a bounded (and stated)
+  // acceleration, are held to the same energy criterion up to their first contact; faster
+  // ones are criterion 3's (faster than the arm can brake).
+  const bool walking_person =
+      r.category == Category::kHumanFast && r.human_speed_m_s <= kWalkingSpeed_m_s;
+  if (r.category == Category::kBoundable || r.category == Category::kBaseline || walking_person) {
     if (std::isfinite(r.unexcused_excess_J) && r.unexcused_excess_J > 0.0) {
       std::snprintf(b, sizeof b,
                     "energy violation %.4g J > max(1e-3, 5%% E_lim) by %.4g J, not braked+flagged",

@@ -171,6 +171,8 @@ bool applyStatement(const Statement& s, control::ControllerConfig& cfg) {
   cfg.payload_max_kg = std::max(cfg.payload_max_kg, s.payload_max_kg);
   cfg.command_timing.delay_ticks = std::max(cfg.command_timing.delay_ticks, s.actuator_delay_ticks);
   cfg.command_timing.hold_ticks = std::max(cfg.command_timing.hold_ticks, s.command_hold_ticks);
+  if (!(s.obstacle_accel_m_s2 >= 0.0)) return false;
+  cfg.max_obstacle_accel_m_s2 = std::max(cfg.max_obstacle_accel_m_s2, s.obstacle_accel_m_s2);
   if (s.payload_estimation) {
     if (!s.payload_com_m.allFinite()) return false;
     cfg.payload_estimator.enabled = true;

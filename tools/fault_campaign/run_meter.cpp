@@ -137,7 +137,10 @@ void RunMeter::recordPlantEnergy(long k) {
     }
     const double tol = std::max(1e-3, 0.05 * pe_.E_lim);
     if (viol > tol) ++row_.violation_ticks;
-    if (k - last_braked_flagged_ > kExcuseWindowTicks) {
+    // Once a person has touched the arm they move it: from then on the energy is theirs,
+    // not the controller's, and only criterion 3 speaks about the run (docs/reliability.md).
+    const bool pushed_by_person = ctx_.has_human && row_.contact;
+    if (k - last_braked_flagged_ > kExcuseWindowTicks && !pushed_by_person) {
       row_.unexcused_excess_J = std::max(row_.unexcused_excess_J, viol - tol);
     }
   }

@@ -54,6 +54,7 @@ bool validSafety(const ControllerConfig& c) {
 
 bool validObstacle(const ControllerConfig& c) {
   if (!nonNegative(c.max_obstacle_speed_m_s)) return false;
+  if (!inRange(c.max_obstacle_accel_m_s2, 1000.0)) return false;
   if (!nonNegative(c.obstacle_timeout_s)) return false;
   if (!nonNegative(c.obstacle_distance_margin_m)) return false;
   if (!(finite(c.max_plausible_obstacle_speed_m_s) && c.max_plausible_obstacle_speed_m_s > 0.0))

@@ -120,6 +120,7 @@ void Controller::evaluateContact(const TickDynamics& dyn, const TickDynamics& at
   // Never credit an obstacle moving away (a noisy velocity must not relax the limit).
   if (!cfg_.credit_receding_obstacle && v_obs_n > 0.0) v_obs_n = 0.0;
   c.obstacle_velocity_n_m_s = v_obs_n;
+  c.obstacle_accel_m_s2 = cfg_.max_obstacle_accel_m_s2;
   // C is a material point of link_7 (fixed c_body during the tick): its predicted velocity
   // needs dt Jdot qd besides dt J qdd (eq. 14, docs/controller.md).
   ContactPointTerms terms;
@@ -148,15 +149,20 @@ void Controller::evaluateContact(const TickDynamics& dyn, const TickDynamics& at
 
 // The distance E_lim is taken at. The paper's row compares v at k+1 with E_lim at d_k; when
 // the command acts later or longer (command_timing.hpp), C approaches for D + H more ticks
-// before the last velocity the row bounds: d is shortened by that travel at the larger of
-// the approach speeds now and at the command's start (first order, like eq. 14).
+// before the last velocity the row bounds, and with an obstacle acceleration bound (a moving
+// person) the tick of the row itself is counted too: d is shortened by that travel at the
+// larger of the approach speeds now and at the command's start, plus the obstacle's
+// worst-case extra travel 1/2 a t^2 (first order in the arm's motion, like eq. 14).
 double Controller::limitDistance(const ObstacleTrace& trace, const TickDynamics& at_command) const {
-  const int extra_ticks = cfg_.command_timing.delay_ticks + cfg_.command_timing.hold_ticks;
-  if (extra_ticks == 0) return trace.d_used_m;
+  const double accel = cfg_.max_obstacle_accel_m_s2;
+  const int ticks =
+      cfg_.command_timing.delay_ticks + cfg_.command_timing.hold_ticks + (accel > 0.0 ? 1 : 0);
+  if (ticks == 0) return trace.d_used_m;
   const EnergyContact& c = trace.contact;
   const double v_start = approachVelocity(c.J_C, at_command.qd_rad_s, c.obstacle_velocity_n_m_s);
   const double v_approach = std::fmax(0.0, std::fmax(trace.v_m_s, v_start));
-  return trace.d_used_m - extra_ticks * at_command.dt_s * v_approach;
+  const double t_s = ticks * at_command.dt_s;
+  return trace.d_used_m - t_s * v_approach - 0.5 * accel * t_s * t_s;
 }
 
 // The distance the energy limit uses: the obstacle may have closed it at the worst-case

@@ -61,7 +61,12 @@ struct ControllerConfig {
   double joint_state_timeout_s = 0.01;  // hold-last-valid braking this long, then gravity only
 
   // Obstacle sensor.
-  double max_obstacle_speed_m_s = 1.6;      // worst-case human speed when the data is stale
+  double max_obstacle_speed_m_s = 1.6;  // worst-case human speed when the data is stale
+  // Stated bound on the obstacle's acceleration (a person's: docs/controller.md "Moving
+  // obstacles"). > 0: the signed row allows for the obstacle speeding up towards C over the
+  // prediction and E_lim is taken where C and the obstacle will be one tick ahead. 0: the
+  // obstacle's velocity is held and E_lim is taken at the current distance (the paper).
+  double max_obstacle_accel_m_s2 = 0.0;
   double obstacle_timeout_s = 0.1;          // no fresh obstacle for longer: damped braking
   bool use_measurement_age = true;          // shrink d by max speed * (now - stamp) every tick
   double obstacle_distance_margin_m = 0.0;  // subtracted from d (sensor noise, e.g. 3 sigma)

@@ -129,6 +129,9 @@ struct EnergyContact {
   double obstacle_velocity_n_m_s = 0.0;                       // n^T pdot_O as credited in v (eq. 3)
   // Approach speed added in the signed row for the uncertainty of n (0: the paper's row).
   double normal_uncertainty_speed_m_s = 0.0;
+  // Bound on the obstacle's acceleration towards C: over the j ticks the row looks ahead
+  // its approach speed may grow by a j dt (0: its velocity is held, the paper's row).
+  double obstacle_accel_m_s2 = 0.0;
 };
 
 // Predicted v+ (eq. 14) for a given tau (n^T pdot_O as credited, no uncertainty speed).
@@ -147,7 +150,8 @@ inline double predictedApproachVelocity(const TickDynamics& dyn, const EnergyCon
 // j ticks, v_j = J_C qd_{k+D} + j dt J_C M^-1 (tau - b) + (D + j) dt n^T Jdot_v qd - n^T pdot_O,
 // bounds the same scalar J_C M^-1 tau, so every v_j <= v_max is ONE row with
 //   ub = min_j (v_max - J_C qd_{k+D} + n^T pdot_O) / (j dt) + J_C M^-1 b - (D + j)/j n^T Jdot_v qd.
-// D = H = 0 is the row above, bit for bit.
+// With an obstacle acceleration bound a, n^T pdot_O is lowered by a (D + j) dt for each j.
+// D = H = 0 and a = 0 is the row above, bit for bit.
 [[nodiscard]] inline Status signedEnergyRow(const TickDynamics& dyn, const EnergyContact& c,
                                             double E_lim_J, const CommandTimingParams& timing,
                                             Row7<double>& a, double& ub) {
@@ -157,9 +161,12 @@ inline double predictedApproachVelocity(const TickDynamics& dyn, const EnergyCon
   a.noalias() = c.J_C * dyn.Minv;
   const double v_max = maxApproachVelocity(E_lim_J, c.m_eq_kg);
   const double v_obstacle = c.obstacle_velocity_n_m_s - c.normal_uncertainty_speed_m_s;
-  const double velocity_margin_m_s = v_max - c.J_C.dot(dyn.qd_rad_s) + v_obstacle;
+  const double v_arm_m_s = c.J_C.dot(dyn.qd_rad_s);
   const double a_dot_b = a.dot(dyn.b);
   for (int j = 1; j <= timing.hold_ticks + 1; ++j) {
+    const double ahead_s = (timing.delay_ticks + j) * dt_s;
+    const double velocity_margin_m_s =
+        v_max - v_arm_m_s + (v_obstacle - c.obstacle_accel_m_s2 * ahead_s);
     const double drift_ticks = static_cast<double>(timing.delay_ticks + j) / j;
     const double ub_j = velocity_margin_m_s / (j * dt_s) + a_dot_b - drift_ticks * c.jdot_qd_n_m_s2;
     ub = j == 1 ? ub_j : std::fmin(ub, ub_j);
