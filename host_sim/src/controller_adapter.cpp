@@ -38,9 +38,7 @@ control::CommandTimingParams commandTiming(const TomlReader& r, control::EnergyV
   t.hold_ticks = r.integer("command_hold_ticks", 0);
   if (t.hold_ticks < 0 || t.hold_ticks > control::kMaxCommandHoldTicks)
     r.fail("command_hold_ticks", "must be 0..3");
-  const bool cone = variant == control::EnergyVariant::kPointKineticCone ||
-                    variant == control::EnergyVariant::kArmKineticCone;
-  if (cone && t.hold_ticks > 0)
+  if (control::isConeVariant(variant) && t.hold_ticks > 0)
     r.fail("command_hold_ticks",
            "needs variant = \"signed_directional\" (a cone cannot cover the holds)");
   return t;

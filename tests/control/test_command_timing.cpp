@@ -86,7 +86,7 @@ TEST(CommandTiming, NoDelayNoHoldIsThePapersRowBitForBit) {
   for (int trial = 0; trial < 50; ++trial) {
     const RandomTick t = randomTick(rng);
     const double E = 0.01 * (trial % 7);
-    Row7<double> a;
+    Row7<double> a = Row7<double>::Zero();
     double ub = 0.0;
     ASSERT_EQ(signedEnergyRow(t.dyn.view(), t.contact, E, CommandTimingParams{}, a, ub),
               Status::kOk);
@@ -114,7 +114,7 @@ TEST(CommandTiming, SignedRowBoundsTheVelocityAfterEveryHold) {
     timing.delay_ticks = trial % (kMaxActuatorDelayTicks + 1);
     timing.hold_ticks = (trial / 3) % (kMaxCommandHoldTicks + 1);
     const double E = 0.02 * (trial % 5);
-    Row7<double> a;
+    Row7<double> a = Row7<double>::Zero();
     double ub = 0.0;
     ASSERT_EQ(signedEnergyRow(t.dyn.view(), t.contact, E, timing, a, ub), Status::kOk);
     const double v_max = maxApproachVelocity(E, t.contact.m_eq_kg);
@@ -134,7 +134,9 @@ TEST(CommandTiming, SignedRowBoundsTheVelocityAfterEveryHold) {
         }
       }
       const bool row_ok = a.dot(tau) <= ub;
-      if (std::fabs(worst) > 1e-9) EXPECT_EQ(row_ok, worst <= 0.0) << trial << " " << k;
+      if (std::fabs(worst) > 1e-9) {
+        EXPECT_EQ(row_ok, worst <= 0.0) << trial << " " << k;
+      }
       (row_ok ? allowed : refused)++;
       if (!row_ok && worst_j > 1) ++decided_by_a_hold;
     }

@@ -39,9 +39,7 @@ bool validSafety(const ControllerConfig& c) {
   if (!inRange(c.limit_margin, 0.5)) return false;
   if (!valid(c.energy)) return false;
   if (!valid(c.command_timing)) return false;
-  const bool cone = c.energy.variant == EnergyVariant::kPointKineticCone ||
-                    c.energy.variant == EnergyVariant::kArmKineticCone;
-  if (cone && c.command_timing.hold_ticks > 0) return false;  // one cone cannot cover the holds
+  if (isConeVariant(c.energy.variant) && c.command_timing.hold_ticks > 0) return false;
   if (!c.ee_capsule_a_m.allFinite() || !c.ee_capsule_b_m.allFinite()) return false;
   if (!nonNegative(c.ee_radius_m)) return false;
   if (!(nonNegative(c.brake_damping_1_s) && c.brake_damping_1_s * c.dt_s < 1.0)) return false;

@@ -8,6 +8,21 @@
 
 namespace lwr::control {
 
+namespace {
+
+// The point cone under a delay D: Jdot_v qd acts for D + 1 ticks before the velocity the
+// cone bounds (the cones allow no hold: configure refuses it). Without a delay the contact
+// terms are used as they are, not copied.
+Status delayedPointCone(const TickDynamics& dyn, const EnergyContact& contact, int delay_ticks,
+                        double E_lim_J, EnergyCone<kQpConeDim>& cone) {
+  if (delay_ticks == 0) return pointKineticCone(dyn, contact, E_lim_J, cone);
+  EnergyContact delayed = contact;
+  delayed.jdot_qd_m_s2 *= static_cast<double>(delay_ticks + 1);
+  return pointKineticCone(dyn, delayed, E_lim_J, cone);
+}
+
+}  // namespace
+
 // eq. 10, 11 with the optional time scaling (time_scaling.hpp): the reference is sampled
 // at the phase s and scaled by r, rdot.
 bool Controller::taskStage(const TickDynamics& dyn, double now_s, TaskTrace& trace) {
@@ -223,13 +238,10 @@ bool Controller::addEnergyConstraint(const TickDynamics& dyn, const EnergyContac
     return true;
   }
   EnergyCone<kQpConeDim> cone;
-  // A delay D lets Jdot_v qd act for D + 1 ticks before the velocity the cone bounds (the
-  // cones allow no hold: configure refuses it).
-  EnergyContact delayed = contact;
-  delayed.jdot_qd_m_s2 *= static_cast<double>(cfg_.command_timing.delay_ticks + 1);
-  const Status st = cfg_.energy.variant == EnergyVariant::kPointKineticCone
-                        ? pointKineticCone(dyn, delayed, E_lim_J, cone)
-                        : armKineticCone(dyn, E_lim_J, cone);
+  const Status st =
+      cfg_.energy.variant == EnergyVariant::kPointKineticCone
+          ? delayedPointCone(dyn, contact, cfg_.command_timing.delay_ticks, E_lim_J, cone)
+          : armKineticCone(dyn, E_lim_J, cone);
   if (!ok(st)) return false;
   p.cones[0].F = cone.F;
   p.cones[0].g = cone.g;

@@ -40,7 +40,11 @@ struct CommandTimingParams {
 // the current tick and tau_Nm[D-1] is the last one written. Until D commands have been
 // written the drive is taken to apply zero torque (nothing has reached it yet).
 struct PendingCommands {
-  Vec7<double> tau_Nm[kMaxActuatorDelayTicks] = {Vec7<double>::Zero(), Vec7<double>::Zero()};
+  Vec7<double> tau_Nm[kMaxActuatorDelayTicks];
+
+  PendingCommands() {
+    for (Vec7<double>& tau : tau_Nm) tau.setZero();  // Eigen leaves fixed vectors uninitialised
+  }
 
   // The command just written: it becomes the newest pending one, the oldest starts to act.
   void push(const Vec7<double>& tau_written_Nm, int delay_ticks) {

@@ -63,6 +63,11 @@ constexpr const char* toString(EnergyVariant v) {
   return "unknown";
 }
 
+// The unsigned cone variants (one cone per QP: they cannot express held commands).
+constexpr bool isConeVariant(EnergyVariant v) {
+  return v == EnergyVariant::kPointKineticCone || v == EnergyVariant::kArmKineticCone;
+}
+
 struct EnergyParams {
   EnergyVariant variant = EnergyVariant::kSignedDirectional;
   double E_safe_J = 0.01;  // energy allowed at and below d_safe
