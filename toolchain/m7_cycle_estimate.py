@@ -25,9 +25,13 @@ Two figures:
 
 The traced instruction count of the step is checked against the image's own SysTick count
 (METRIC replay_step_instructions_max of the one-pack bundle, 40-instruction resolution):
-the tool fails if they differ by more than 40.
+the tool fails if they differ by more than 80: up to 40 from the counter (a difference of
+two readings, each rounded down to 40 instructions) and up to 40 more where QEMU rewinds a
+translation block at a timer read and the log shows part of it twice or not at all (seen:
+49 on the hunted worst step).
 
 usage: m7_cycle_estimate.py IMAGE BUNDLE [GLOBAL_TICK] [--mhz 480] [--keep-trace DIR]
+                             [--profile TOP]
   IMAGE        build/cortex-m7/tests/targets/target_replay
   BUNDLE       a replay bundle (build/host/replay/hunt.bundle), or a scenario pack
                (build/host/replay/C.pack: its first GLOBAL_TICK + 1 ticks are replayed)
@@ -47,6 +51,7 @@ REPLAY_FIELDS = 44  # tests/targets/replay_format.hpp
 PACK_MAGIC = 0x5052574C  # "LWRP"
 BUNDLE_MAGIC = 0x4252574C  # "LWRB"
 SYSTICK_RESOLUTION = 40
+COUNT_TOLERANCE = 2 * SYSTICK_RESOLUTION  # the counter's rounding + rewound blocks
 
 # Latency (cycles) by instruction class; see the module docstring for the source.
 LATENCY = {
@@ -105,17 +110,43 @@ def disassembly(image):
     out = subprocess.run(["arm-none-eabi-objdump", "-d", "-C", "--no-show-raw-insn", image],
                          check=True, capture_output=True, text=True).stdout
     insns = {}
+    owner = {}
     step = None
+    function = "?"
     for line in out.splitlines():
         m = re.match(r"^([0-9a-f]{8}) <(.*)>:$", line)
-        if m and m.group(2).startswith("lwr::control::Controller::step("):
-            step = int(m.group(1), 16)
+        if m:
+            function = m.group(2)
+            if function.startswith("lwr::control::Controller::step("):
+                step = int(m.group(1), 16)
         m = re.match(r"^\s+([0-9a-f]+):\s+(\S+)\s*(.*)$", line)
         if m:
             insns[int(m.group(1), 16)] = (m.group(2), m.group(3))
+            owner[int(m.group(1), 16)] = function
     if step is None:
         sys.exit("Controller::step not found in the image")
-    return insns, step
+    return insns, step, owner
+
+
+def short_name(function):
+    """A demangled name without its argument list and template arguments."""
+    out, depth = [], 0
+    for ch in function.split("(")[0]:
+        if ch == "<":
+            depth += 1
+        elif ch == ">":
+            depth -= 1
+        elif depth == 0:
+            out.append(ch)
+    return "".join(out)
+
+
+def print_profile(pcs, owner, top):
+    """Instructions of the step by the function that holds them (self, not inclusive)."""
+    per = collections.Counter(short_name(owner.get(pc, "?")) for pc in pcs)
+    print(f"instructions by function (self), top {top}:")
+    for name, n in per.most_common(top):
+        print(f"  {n:8d}  {100.0 * n / len(pcs):5.1f} %  {name}")
 
 
 def classify(mnemonic, operands):
@@ -218,6 +249,8 @@ def main():
     ap.add_argument("global_tick", type=int, nargs="?", default=None)
     ap.add_argument("--mhz", type=float, default=480.0)
     ap.add_argument("--keep-trace", default=None)
+    ap.add_argument("--profile", type=int, default=0, metavar="TOP",
+                    help="also print the TOP functions by instructions executed in them")
     a = ap.parse_args()
     if not os.path.exists(a.bundle):
         print(f"no replay bundle {a.bundle} (run the host tree's tests first)")
@@ -230,7 +263,7 @@ def main():
     local = one_pack_bundle(a.bundle, a.global_tick, one)
     trace = os.path.join(work, "trace.log")
     metrics = image_metrics(a.image, one, trace)
-    insns, step_addr = disassembly(a.image)
+    insns, step_addr, owner = disassembly(a.image)
     pcs = step_trace(trace, step_addr, local)
     counts, serial, issue, taken = price(pcs, insns)
     if not a.keep_trace:
@@ -243,11 +276,13 @@ def main():
     for cls, n in sorted(counts.items(), key=lambda kv: -kv[1]):
         print(f"  {cls:14s} {n:8d}  latency {LATENCY[cls]}")
     print(f"taken branches: {taken}")
+    if a.profile > 0:
+        print_profile(pcs, owner, a.profile)
     print(f"cycles, issue estimate:  {issue:9d}  ({issue / a.mhz:8.1f} us at {a.mhz:.0f} MHz, "
           f"CPI {issue / len(pcs):.2f})")
     print(f"cycles, serial bound:    {serial:9d}  ({serial / a.mhz:8.1f} us at {a.mhz:.0f} MHz, "
           f"CPI {serial / len(pcs):.2f})")
-    if local == max_tick and abs(len(pcs) - measured) > SYSTICK_RESOLUTION:
+    if local == max_tick and abs(len(pcs) - measured) > COUNT_TOLERANCE:
         sys.exit(f"traced {len(pcs)} instructions, the image counted {measured}: "
                  "the trace does not cover the step it measured")
     return 0
