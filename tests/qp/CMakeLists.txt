@@ -10,8 +10,8 @@ endif()
 lwr_add_gtest(NAME qp_unit SOURCES test_qp_unit.cpp LIBS lwr::firmware LABELS qp)
 target_include_directories(qp_unit PRIVATE ${_qp_inc})
 # Module tests: each solver module reached directly (factorisation, working set and core,
-# cone linearisation and multiplier search, result extraction).
-foreach(_qp_module factorization working_set cone_linearisation result)
+# cone linearisation and multiplier search, result extraction, the work meter).
+foreach(_qp_module factorization working_set cone_linearisation result work_meter)
   lwr_add_gtest(NAME qp_${_qp_module} SOURCES test_${_qp_module}.cpp LIBS lwr::firmware
                 LABELS qp)
 endforeach()

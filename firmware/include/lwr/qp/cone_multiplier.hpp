@@ -114,10 +114,13 @@ void buildNuHessian(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws)
 }
 
 // Solves the QP at the current nu (working set rebuilt from ids); leaves x(nu) in ws.x.
-// chol_ok = false: H_nu is not numerically positive definite.
+// chol_ok = false: H_nu is not numerically positive definite. kIterationLimit with ws.x
+// unchanged when the work budget cannot pay for the evaluation (WorkUnit::kEvaluation).
 template <int N, int M, int NC, int CD>
 GiResult evaluateNu(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws, const Settings& st,
                     NuSearch<N, NC>& s, int& bad_id, bool& chol_ok) {
+  chol_ok = true;
+  if (!ws.meter.charge(WorkUnit::kEvaluation)) return GiResult::kIterationLimit;
   buildNuHessian(p, ws);
   chol_ok = factorHessian<N>(ws.cone.Hk, ws.factor);
   if (!chol_ok) return GiResult::kIterationLimit;
@@ -503,7 +506,7 @@ SolveStatus solveNu(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws,
       return capTest(p, ws, sol, st, s, outer);
     }
     if (gr == GiResult::kInfeasible) return infeasible(p, ws, sol, bad_id, s.iter, outer);
-    if (gr == GiResult::kIterationLimit) {
+    if (gr == GiResult::kIterationLimit || !ws.meter.charge(WorkUnit::kAssessment)) {
       if (s.have_best) ws.it.x = ws.cone.best_x;
       return finish(p, ws, sol, SolveStatus::kIterationLimit, s.iter, outer, st);
     }

@@ -180,6 +180,7 @@ template <int N, int M, int NC, int CD>
 bool apexSolves(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws, const Settings& st,
                 int i, const int* ids, int count, int& iter, int max_iter) {
   const auto& cn = p.cones[i];
+  if (!ws.meter.charge(WorkUnit::kEvaluation)) return false;
   ws.cons.apex[i] = true;
   for (int k = 0; k < CD; ++k) ws.cons.apex_norm[i](k) = cn.F.row(k).norm();
   ws.cons.cut_on[i] = true;
@@ -223,6 +224,8 @@ SolveStatus solveConeRounds(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, 
   int iter = 0;
   bool factor_plain = false;  // factorisation valid for H (no curvature) and in use
   for (int outer = 1; outer <= kMaxRounds; ++outer) {
+    if (!ws.meter.charge(WorkUnit::kEvaluation))
+      return finish(p, ws, sol, SolveStatus::kIterationLimit, iter, outer - 1, st);
     if (!setUpRound(p, ws, st, ids, count, outer == 1, factor_plain)) return invalid(p, ws, sol);
     int bad_id = -1;
     const GiResult gr = runDualActiveSet(p, ws, st, iter, max_iter, bad_id);

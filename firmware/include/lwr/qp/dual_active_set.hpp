@@ -62,13 +62,14 @@ void takeStep(Workspace<N, M, NC, CD>& ws, double t, bool has_dir) {
 
 // Adds constraint id (normal n, bound b) to the working set by full and partial steps.
 // Returns kOptimal when added, kInfeasible (Farkas ray y_id = 1, y_active = -r) when no
-// step exists, kIterationLimit when iter reaches max_iter.
+// step exists, kIterationLimit when iter reaches max_iter or the work budget is spent.
 template <int N, int M, int NC, int CD>
 GiResult addConstraint(Workspace<N, M, NC, CD>& ws, const Settings& st, int id,
                        const Eigen::Matrix<double, N, 1>& n, double b, int& iter, int max_iter) {
   double u_plus = 0.0;
   for (;;) {  // bounded: iter increases every pass
-    if (iter >= max_iter) return GiResult::kIterationLimit;
+    if (iter >= max_iter || !ws.meter.charge(WorkUnit::kStep, ws.set.size))
+      return GiResult::kIterationLimit;
     ++iter;
     double tail2 = 0.0;
     const bool has_dir = stepDirections(ws, n, st.dependency_tol, tail2);

@@ -24,10 +24,23 @@ extern template SolveStatus solve<7, 8, 1, 7>(const Problem<7, 8, 1, 7>&, Worksp
 // which the controller checks against every hard constraint before use (else it brakes).
 inline constexpr int kControllerMultiplierRounds = 6;
 inline constexpr int kControllerMaxActiveSetSteps = 48;
-inline Settings controllerSettings() {
+// Work budget of a whole tick, both solves together, in priced Cortex-M7 instructions
+// (work_meter.hpp): the tracking solve may spend all of it, the retreat solve gets what the
+// tracking solve left (controller_select.cpp). With the fixed part of the tick this is the
+// certified bound of docs/targets.md §4 ("Tick certificate"):
+//   kControllerTickWork      the paper's energy row (signed directional, the default) and
+//                            no energy row: certified <= 160 000 instructions a tick;
+//   kControllerConeTickWork  the point and arm cone variants, whose multiplier search
+//                            rebuilds the working set every round: closed-loop runs with
+//                            obstacle velocity noise need up to ~260 000 priced units in
+//                            a tick, so their bound is <= 320 000 (it does not fit 1 ms).
+inline constexpr int kControllerTickWork = 96000;
+inline constexpr int kControllerConeTickWork = 250000;
+inline Settings controllerSettings(bool cone_variant = false) {
   Settings s;
   s.max_multiplier_rounds = kControllerMultiplierRounds;
   s.max_iterations = kControllerMaxActiveSetSteps;
+  s.max_work = cone_variant ? kControllerConeTickWork : kControllerTickWork;
   return s;
 }
 

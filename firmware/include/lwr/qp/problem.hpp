@@ -93,9 +93,11 @@ struct Solution {
   Eigen::Matrix<double, CD, 1>
       z_cones[kExtent<NC>];  // zeroed by the constructor (Eigen leaves it raw)
   double objective = 0.0;
-  int iterations = 0;        // active-set steps (adds + drops), all outer iterations together
-  int outer_iterations = 0;  // cone linearisation rounds (1 when no cone is active)
-  int num_active = 0;        // size of the final working set
+  int iterations = 0;           // active-set steps (adds + drops), all outer iterations together
+  int outer_iterations = 0;     // cone linearisation rounds (1 when no cone is active)
+  int num_active = 0;           // size of the final working set
+  int work = 0;                 // priced work charged by the solve (work_meter.hpp)
+  bool work_exhausted = false;  // a unit of work did not run for want of Settings::max_work
   SolveStatus status = SolveStatus::kInvalidInput;
   // Largest constraint violation of x, each constraint scaled to a distance in x units
   // (row violation / ||row||, cone violation / ||c - F^T u||); and whether it is <= the
@@ -123,6 +125,10 @@ struct Settings {
   // bound Workspace::kMaxMultiplierRounds: use the bound. A search stopped by it ends as
   // kIterationLimit with the best feasible point seen (primal_feasible says whether).
   int max_multiplier_rounds = -1;
+  // Work budget of the solve in priced units (Cortex-M7 instructions, work_meter.hpp); < 0:
+  // none. A solve that runs out ends as kIterationLimit with the best point known, like a
+  // solve stopped by the step or round bound.
+  int max_work = -1;
 };
 
 }  // namespace lwr::qp

@@ -162,6 +162,7 @@ template <int N, int M, int NC, int CD>
 SolveStatus finish(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws,
                    Solution<N, M, NC, CD>& sol, SolveStatus status, int iter, int outer,
                    const Settings& st) {
+  probeWork(kWorkSolveEnd);  // the end of a solve (work_meter.hpp)
   sol.iterations = iter;
   sol.outer_iterations = outer;
   sol.status = status;
@@ -184,6 +185,7 @@ SolveStatus finish(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws,
 template <int N, int M, int NC, int CD>
 SolveStatus invalid(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws,
                     Solution<N, M, NC, CD>& sol) {
+  probeWork(kWorkSolveEnd);  // the end of a solve (work_meter.hpp)
   sol = Solution<N, M, NC, CD>();
   sol.x.setZero();
   for (int j = 0; j < N; ++j) {
@@ -202,6 +204,7 @@ SolveStatus invalid(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws,
 template <int N, int M, int NC, int CD>
 SolveStatus infeasible(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws,
                        Solution<N, M, NC, CD>& sol, int id, int iter, int outer) {
+  probeWork(kWorkSolveEnd);  // the end of a solve (work_meter.hpp)
   sol.iterations = iter;
   sol.outer_iterations = outer;
   sol.num_active = ws.set.size;

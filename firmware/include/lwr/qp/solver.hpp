@@ -151,6 +151,7 @@ SolveStatus solveProblem(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>
   int max_iter = Workspace<N, M, NC, CD>::kMaxIterations;
   if (st.max_iterations > 0 && st.max_iterations < max_iter) max_iter = st.max_iterations;
   sol.infeasible_constraint = -1;
+  ws.meter.start(st.max_work);
   resetSolveState(p, ws);
   if (!classifyDegenerate(p, ws, st)) {
     sol = Solution<N, M, NC, CD>();
@@ -171,12 +172,19 @@ SolveStatus solveProblem(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>
 
 // Solves the problem (see the method notes at the top of this file). Allocation-free,
 // bounded by Workspace::kMaxIterations active-set steps and kMaxOuterIterations cone
-// rounds. The workspace carries the warm-start state from one call to the next.
+// rounds, and by Settings::max_work priced units of work (work_meter.hpp). The workspace
+// carries the warm-start state from one call to the next.
 template <int N, int M, int NC, int CD>
 [[nodiscard]] SolveStatus solve(const Problem<N, M, NC, CD>& problem,
                                 Workspace<N, M, NC, CD>& workspace,
                                 Solution<N, M, NC, CD>& solution, const Settings& settings) {
-  return detail::solveProblem(problem, workspace, solution, settings);
+  probeWork(kWorkSolveBegin);
+  workspace.meter.start(-1);
+  const SolveStatus status = detail::solveProblem(problem, workspace, solution, settings);
+  solution.work = workspace.meter.used;
+  solution.work_exhausted = workspace.meter.refused;
+  probeWork(kWorkSolveReturn);
+  return status;
 }
 
 }  // namespace lwr::qp

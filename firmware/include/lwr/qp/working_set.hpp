@@ -60,6 +60,7 @@ void addListedIds(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws, c
         ws.set.size >= N)
       continue;
     if (kindActive<N>(ws.set, id)) continue;
+    if (!ws.meter.charge(WorkUnit::kRebuildAdd, ws.set.size)) return;
     constraintNormal(p, ws.cons, id, n, b);
     ws.it.d.noalias() = ws.factor.J.transpose() * n;
     double tail2 = 0.0;
@@ -105,12 +106,22 @@ int mostNegativeMultiplier(const ActiveSet<N>& set) {
 
 // Working set from a list of ids (warm start): factorise, equality-constrained optimum,
 // drop negative multipliers one by one (at most N + 1 passes, each drops one). Leaves a
-// dual-feasible start for the dual active-set core.
+// dual-feasible start for the dual active-set core. Each listed id and each pass is
+// charged (WorkUnit::kRebuildAdd, kRebuildDrop); when the budget runs out before the multipliers
+// are all
+// >= 0, the working set is emptied instead (x = x0): J = L^-T Q stays a valid factor of
+// the empty set for any orthogonal Q, so the start is dual feasible and the meter, now
+// closed, stops the solve at its next unit.
 template <int N, int M, int NC, int CD>
 void buildWorkingSet(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws, const int* ids,
                      int count, double dep_tol) {
   addListedIds(p, ws, ids, count, dep_tol);
   for (int pass = 0; pass <= N; ++pass) {
+    if (ws.set.size > 0 && !ws.meter.charge(WorkUnit::kRebuildDrop, ws.set.size)) {
+      ws.set.size = 0;
+      ws.it.x = ws.it.x0;
+      return;
+    }
     equalityOptimum(p, ws);
     const int worst = mostNegativeMultiplier<N>(ws.set);
     if (worst < 0) return;

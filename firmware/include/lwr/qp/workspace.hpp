@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 
 #include "lwr/qp/array_extent.hpp"
+#include "lwr/qp/work_meter.hpp"
 
 namespace lwr::qp {
 
@@ -122,6 +123,7 @@ struct Workspace {
   ConstraintData<N, M, NC, CD> cons;
   ConeState<N, NC, CD> cone;
   WarmStart<N, NC> warm;
+  WorkMeter meter;  // the work budget of the current solve (work_meter.hpp)
 
   // Forget the warm-start state (e.g. after a mode change of the controller).
   void reset() { warm.valid = false; }
