@@ -35,6 +35,10 @@ Status Controller::configure(const ControllerConfig& cfg, const TrajectoryParams
   tp.filter.reinit_after_s = cfg.obstacle_timeout_s;
   tp.freeze = cfg.obstacle_freeze;
   obstacle_.configure(tp);
+  // The tick's work budget follows the energy variant (qp/instantiations.hpp).
+  const bool cone = cfg.energy.variant == EnergyVariant::kPointKineticCone ||
+                    cfg.energy.variant == EnergyVariant::kArmKineticCone;
+  qp_.settings.max_work = qp::controllerSettings(cone).max_work;
   configured_ = true;
   reset();
   return Status::kOk;

@@ -78,6 +78,7 @@ void Controller::writeReport(double now_s, const TickTrace& trace, const Command
   report.retreat_solved = trace.retreat.solved;
   report.retreat_accel_max_m_s2 = trace.retreat.accel_max_m_s2;
   report.retreat_iterations = trace.retreat.iterations;
+  report.solver_work = trace.solve.work + trace.retreat.work;
   writeApplied(trace.applied, report);
   report.payload_estimate_kg = trace.payload.estimate_kg;
   report.payload_estimate_frozen = trace.payload.frozen;

@@ -1,6 +1,7 @@
 // The controller's solve and command selection (controller.hpp): the tracking QP, the
 // acceptance of its point, the retreat (docs/controller.md "Retreat") and the rows of the
 // QP at the selected torque.
+#include <algorithm>
 #include <cmath>
 
 #include "lwr/control/controller.hpp"
@@ -66,11 +67,13 @@ SolveTrace Controller::solveTrackingQp(std::uint32_t& faults) {
   s.status = qp::solve(qp_.problem, qp_.workspace, qp_.solution, qp_.settings);
   s.solved = true;
   s.iterations = qp_.solution.iterations;
+  s.work = qp_.solution.work;
   s.objective = qp_.solution.objective;
   s.x = qp_.solution.x;
   if (s.status == qp::SolveStatus::kInfeasible) faults |= kQpInfeasible;
   if (s.status == qp::SolveStatus::kIterationLimit) faults |= kQpIterationLimit;
   if (s.status == qp::SolveStatus::kInvalidInput) faults |= kQpInvalid;
+  if (qp_.solution.work_exhausted) faults |= kTickBudgetExhausted;
   return s;
 }
 
@@ -100,7 +103,10 @@ Command Controller::selectCommand(const TickDynamics& dyn, const Command& brake,
   const bool approaching = ob.contact.obstacle_velocity_n_m_s < -approach_noise_m_s;
   const bool wanted = s.status != qp::SolveStatus::kInvalidInput && ob.contact_ok &&
                       ob.limit.applies && (approaching || ob.limit.zone == 2);
-  if (!wanted || !solveRetreat(ob.JC_Minv, brake.tau_Nm, retreat)) return cmd;
+  if (!wanted) return cmd;
+  const bool retreat_ok = solveRetreat(ob.JC_Minv, brake.tau_Nm, s.work, retreat);
+  if (retreat.budget_exhausted) cmd.faults |= kTickBudgetExhausted;
+  if (!retreat_ok) return cmd;
   const Vec7<double>& x = qp_.retreat_solution.x;
   retreat.solved = true;
   retreat.accel_max_m_s2 = -(ob.JC_Minv.dot(x - dyn.b) + ob.contact.jdot_qd_n_m_s2);
@@ -124,7 +130,7 @@ Command Controller::selectCommand(const TickDynamics& dyn, const Command& brake,
 // would push the unconstrained minimiser (|.| ~ kRetreatWeight |tau_max|) to where its
 // rounding reaches the solver's feasibility tolerance (1e-9). tau_ref (damped braking) only
 // breaks ties along directions the LP does not care about (joints with a_i ~ 0).
-bool Controller::solveRetreat(const Row7<double>& a, const Vec7<double>& tau_ref,
+bool Controller::solveRetreat(const Row7<double>& a, const Vec7<double>& tau_ref, int tracking_work,
                               RetreatTrace& retreat) {
   constexpr double kRetreatWeight = 1e4;
   // An active-set step per working-set change; a vertex of 7 variables needs ~7 adds plus
@@ -152,8 +158,12 @@ bool Controller::solveRetreat(const Row7<double>& a, const Vec7<double>& tau_ref
   qp::Settings st = qp_.settings;
   st.warm_start = false;  // a different objective every tick: no useful working set
   st.max_iterations = kRetreatMaxIterations;
+  // The tick's work budget is shared: the retreat gets what the tracking solve left.
+  st.max_work = qp_.settings.max_work < 0 ? -1 : std::max(0, qp_.settings.max_work - tracking_work);
   const qp::SolveStatus rs = qp::solve(p, qp_.retreat_workspace, qp_.retreat_solution, st);
   retreat.iterations = qp_.retreat_solution.iterations;
+  retreat.budget_exhausted = qp_.retreat_solution.work_exhausted;
+  retreat.work = qp_.retreat_solution.work;
   if (!solverPointUsable(rs)) return false;
   return pointSatisfiesConstraints(p, qp_.retreat_solution.x, cfg_.accept_tolerance);
 }

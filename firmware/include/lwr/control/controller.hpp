@@ -94,6 +94,7 @@ struct StepReport {
   bool retreat_solved = false;          // the retreat QP was solved and its point accepted
   double retreat_accel_max_m_s2 = 0.0;  // -n^T a_C at the retreat point (max available)
   int retreat_iterations = 0;           // active-set steps of the retreat solve
+  int solver_work = 0;  // priced work of the tick's solves, both together (qp/work_meter.hpp)
   // Torque bounds + joint-limit rows (0..6) active at the applied torque: > 0 means the
   // command is on the boundary of the torque/limit set ("full available torque").
   int limits_active = 0;
@@ -274,7 +275,8 @@ class Controller {
   SolveTrace solveTrackingQp(std::uint32_t& faults);
   Command selectCommand(const TickDynamics& dyn, const Command& brake, const TickTrace& trace,
                         RetreatTrace& retreat);
-  bool solveRetreat(const Row7<double>& a, const Vec7<double>& tau_ref, RetreatTrace& retreat);
+  bool solveRetreat(const Row7<double>& a, const Vec7<double>& tau_ref, int tracking_work,
+                    RetreatTrace& retreat);
   AppliedTrace appliedTrace(const TickDynamics& dyn, const ObstacleTrace& obstacle,
                             const Vec7<double>& tau) const;
   // Post-processing and output.

@@ -24,7 +24,7 @@ enum FaultFlag : std::uint32_t {
   kObstacleTimeout = 1u << 8,        // obstacle unknown for longer than the timeout: braking
   kModelFailure = 1u << 9,           // model update / Cholesky / Jacobian failed
   kQpInfeasible = 1u << 10,          // solver reported infeasible
-  kQpIterationLimit = 1u << 11,      // solver hit its compile-time iteration bound
+  kQpIterationLimit = 1u << 11,      // solver stopped at a step, round or work bound
   kQpInvalid = 1u << 12,             // solver rejected the problem or returned non-finite x
   kQpSolutionRejected = 1u << 13,    // solver point violates hard constraints: braking used
   kCommandClamped = 1u << 14,        // final torque clamped to limits or rate
@@ -35,9 +35,13 @@ enum FaultFlag : std::uint32_t {
   // (frozen_sensor.hpp; docs/controller.md "Frozen sensors").
   kJointStateFrozen = 1u << 18,  // joint reading unchanged while the model predicts motion
   kObstacleFrozen = 1u << 19,    // obstacle position unchanged while its velocity says it moves
+  // The tick's solver work budget (qp::kControllerTickWork) ran out: the tracking solve
+  // stopped (its best point is used only if it satisfies every hard constraint) or the
+  // retreat solve stopped or was left out; the command is then that point or braking.
+  kTickBudgetExhausted = 1u << 20,
 };
 
-inline constexpr int kNumFaultFlags = 20;
+inline constexpr int kNumFaultFlags = 21;
 
 // Name of ONE flag (the lowest set bit of `flag` if several are set).
 constexpr const char* toString(FaultFlag flag) {
@@ -84,6 +88,8 @@ constexpr const char* toString(FaultFlag flag) {
       return "joint_state_frozen";
     case kObstacleFrozen:
       return "obstacle_frozen";
+    case kTickBudgetExhausted:
+      return "tick_budget_exhausted";
   }
   return "unknown";
 }

@@ -61,6 +61,7 @@ struct SolveTrace {
   bool solved = false;  // the solver ran this tick
   qp::SolveStatus status = qp::SolveStatus::kInvalidInput;
   int iterations = 0;
+  int work = 0;  // priced work the solve charged (qp/work_meter.hpp)
   double objective = 0.0;
   Vec7<double> x = Vec7<double>::Zero();
 };
@@ -68,7 +69,9 @@ struct SolveTrace {
 struct RetreatTrace {
   int iterations = 0;
   bool solved = false;
-  double accel_max_m_s2 = 0.0;  // -n^T a_C at the retreat point
+  bool budget_exhausted = false;  // the tick's work budget stopped the retreat solve
+  int work = 0;                   // priced work the retreat solve charged
+  double accel_max_m_s2 = 0.0;    // -n^T a_C at the retreat point
 };
 
 // The QP's rows at the selected torque (before post-processing).
