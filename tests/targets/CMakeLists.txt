@@ -151,11 +151,13 @@ endif()
 
 # Step budget against a worst-case hunt, and replay equivalence on random inputs
 # (budget_search.cpp): the host build searches short abrupt input sequences (seeded,
-# deterministic; random, then mutations of the worst by solver effort) and writes the worst
-# 200 (hunt.bundle) and >= 10 000 random ticks over every variant and fault condition
-# (random.bundle) into LWR_REPLAY_DIR with its own outputs. Every configuration replays
-# both: the host bit for bit, the cross builds within the replay tolerance, and the M7
-# image fails when a hunted step exceeds 320 000 instructions. CI searches
+# deterministic; random, then mutations of the worst by priced solver work) and writes the
+# worst 200 of each budget class (hunt.bundle), >= 10 000 random ticks over every variant
+# and fault condition (random.bundle) and both together (certificate.bundle) into
+# LWR_REPLAY_DIR with its own outputs. Every configuration replays the first two: the host
+# bit for bit, the cross builds within the replay tolerance, and the M7 image fails when a
+# hunted step exceeds 320 000 instructions. The M7 tree also checks the tick certificate
+# on certificate.bundle (docs/targets.md §4, "Tick certificate"). CI searches
 # LWR_BUDGET_SEARCH_CANDIDATES candidates (about 6 s in a Release build); a deep manual
 # run: budget_search DIR --candidates 400000
 set(LWR_BUDGET_SEARCH_CANDIDATES 100000 CACHE STRING "Candidates of the budget hunt in CTest")
@@ -172,6 +174,16 @@ add_test(NAME target_replay_hunt COMMAND target_replay ${LWR_REPLAY_DIR}/hunt.bu
 add_test(NAME target_replay_random
   COMMAND target_replay ${LWR_REPLAY_DIR}/random.bundle equivalence)
 if(LWR_PLATFORM STREQUAL "cortex_m7")
+  # The tick certificate: every unit of every replayed solve within its price, the bound
+  # (measured fixed terms + the tick's work budget) <= 160 000 instructions for the signed
+  # energy row and <= 320 000 for the cone variants, every replayed step within it.
+  add_test(NAME target_tick_certificate
+    COMMAND target_replay ${LWR_REPLAY_DIR}/certificate.bundle certificate)
+  set_tests_properties(target_tick_certificate PROPERTIES LABELS "targets;replay;budget"
+    TIMEOUT 900)
+  if(NOT LWR_REPLAY_REQUIRED)
+    set_tests_properties(target_tick_certificate PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
   # Cycles of the hunt's worst step from its executed instruction mix (docs/targets.md §4,
   # "Cycles"); fails if the traced step and the image's own count disagree.
   add_test(NAME m7_cycle_estimate

@@ -6,12 +6,16 @@
 // direction, dropped, stale (latent stamps) or frozen from an earlier tick, non-finite
 // inputs, all three energy variants, payload estimator, obstacle filter and retreat on or
 // off, a warm start left by a different tick. Each sequence is scored on the host by the
-// solver effort of its most expensive tick (StepReport and the solver's Solution: active-
-// set steps of the tracking and retreat QPs, cone rounds weighted by their rebuild cost).
+// solver work of its most expensive tick (StepReport::solver_work: the priced units of the
+// tracking and retreat solves, qp/work_meter.hpp, which the tick certificate bounds), ties
+// broken by active-set steps. The worst are kept apart for the two budget classes (the
+// signed energy row, and the cone variants: qp::controllerSettings).
 // Search: random candidates, then mutations of the worst found; seeded, deterministic,
 // bounded in count. Writes
-//   OUT/hunt.bundle    the worst KEEP sequences (replayed on the M7 against the budget)
+//   OUT/hunt.bundle    the worst KEEP sequences of each budget class (replayed on the M7
+//                      against the budget)
 //   OUT/random.bundle  random sequences of at least RANDOM_TICKS ticks (equivalence)
+//   OUT/certificate.bundle  both of the above (the M7 tick certificate, docs/targets.md §4)
 // as replay bundles (replay_format.hpp) with the host's outputs of every tick.
 //
 //   budget_search OUT_DIR [--candidates N] [--keep N] [--seed S] [--random-ticks N]
@@ -39,9 +43,8 @@ namespace tgt = lwr::targets;
 
 constexpr int kMaxTicks = 5;
 constexpr double kDt = 1e-3;
-// A cone round rebuilds the Hessian, refactorises and rebuilds the working set: about
-// five active-set steps' worth of work on the M7 (~12 900 instructions a round).
-constexpr int kConeRoundWeight = 5;
+// Score of a tick: its priced solver work, then its active-set steps.
+constexpr long kWorkWeight = 1000;
 
 // The configuration knobs a sequence runs under.
 struct Knobs {
@@ -65,12 +68,12 @@ struct TickOutput {
   Vec7<double> tau_Nm = Vec7<double>::Zero();
   std::uint32_t status_word = 0;
   std::uint32_t fault_flags = 0;
-  int effort = 0;
+  long effort = 0;
 };
 
 struct Scored {
   Candidate c;
-  int score = 0;
+  long score = 0;
   int worst_tick = 0;
   int iterations = 0;
   int cone_rounds = 0;
@@ -287,6 +290,9 @@ Candidate mutate(tgt::Rng& rng, const Candidate& parent) {
   return c;
 }
 
+// Budget class of a configuration (qp::controllerSettings): 1 for the cone variants.
+int budgetClass(const Knobs& k) { return k.variant >= 2 ? 1 : 0; }
+
 // Runs a candidate on a freshly configured controller; out (optional) gets every tick.
 Scored run(const Candidate& c, const control::TrajectoryParams& traj, TickOutput* out) {
   Scored s;
@@ -301,7 +307,7 @@ Scored run(const Candidate& c, const control::TrajectoryParams& traj, TickOutput
     g_ctrl.step(c.js[k], c.ob[k], c.now_s[k], cmd, report);
     const int rounds = report.qp_solved ? g_ctrl.lastSolution().outer_iterations : 0;
     const int iterations = (report.qp_solved ? report.iterations : 0) + report.retreat_iterations;
-    const int effort = iterations + kConeRoundWeight * rounds;
+    const long effort = kWorkWeight * report.solver_work + iterations;
     if (effort > s.score) {
       s.score = effort;
       s.worst_tick = k;
@@ -422,7 +428,7 @@ const char* variantName(int v) { return control::toString(static_cast<control::E
 void describe(const Scored& s) {
   const Knobs& k = s.c.knobs;
   std::printf(
-      "  score %d (tick %d of %d: %d active-set steps, %d cone rounds) %s %s payload=%d "
+      "  score %ld (tick %d of %d: %d active-set steps, %d cone rounds) %s %s payload=%d "
       "filter=%d retreat=%d time_scaling=%d\n",
       s.score, s.worst_tick, s.c.n_ticks, s.iterations, s.cone_rounds, variantName(k.variant),
       k.scenario_E ? "E" : "C", k.payload_estimator, k.obstacle_filter, k.retreat, k.time_scaling);
@@ -448,7 +454,7 @@ void printHelp() {
       "(random sequences, at least RANDOM_TICKS ticks) with the host's outputs, for\n"
       "target_replay on the boards.\n\n"
       "  --candidates N    sequences scored (default 20000; 1 <= N <= 1e9)\n"
-      "  --keep N          worst sequences kept (default 200; 1 <= N <= 100000)\n"
+      "  --keep N          worst sequences kept per budget class (default 200; 1 <= N <= 100000)\n"
       "  --seed S          seed of the search (default 17; 0 <= S <= 2^62)\n"
       "  --random-ticks N  ticks of the random bundle (default 10000; 1 <= N <= 1e7)\n"
       "  --help            this text\n",
@@ -503,28 +509,37 @@ int main(int argc, char** argv) {
   if (const int rc = parse(argc, argv, o); rc != 0) return rc == 1 ? 0 : 2;
   const control::TrajectoryParams traj = makeTrajectory();
   tgt::Rng rng(o.seed);
-  Pool pool(static_cast<std::size_t>(o.keep));
+  // One pool per budget class (0: the signed energy row, 1: the cone variants), each
+  // keeping the worst `keep`: the classes have their own tick budgets.
+  Pool pools[2] = {Pool(static_cast<std::size_t>(o.keep)), Pool(static_cast<std::size_t>(o.keep))};
   const long random_phase = o.candidates / 2;  // then mutations of the worst found
-  std::vector<long> histogram(8, 0);
+  constexpr long kBinWork = 32000;             // histogram bins of the worst tick's priced work
+  std::vector<long> histogram(9, 0);
   for (long n = 0; n < o.candidates; ++n) {
-    const Candidate c = n < random_phase ? randomCandidate(rng) : mutate(rng, pool.pick(rng));
+    Candidate c = n < random_phase ? randomCandidate(rng) : mutate(rng, pools[n % 2].pick(rng));
+    // The mutation phase alternates between the classes; keep the parent's class.
+    if (n >= random_phase) c.knobs.variant = (n % 2 == 0) ? 1 : std::max(2, c.knobs.variant);
     const Scored s = run(c, traj, nullptr);
-    histogram[static_cast<std::size_t>(std::min(7, s.score / 25))]++;
-    pool.offer(s);
+    histogram[static_cast<std::size_t>(std::min(8L, s.score / kWorkWeight / kBinWork))]++;
+    pools[budgetClass(c.knobs)].offer(s);
   }
-  std::printf("budget_search: %ld candidates (seed %llu), worst %zu kept\n", o.candidates,
-              static_cast<unsigned long long>(o.seed), pool.items().size());
+  std::printf("budget_search: %ld candidates (seed %llu), worst %zu + %zu kept\n", o.candidates,
+              static_cast<unsigned long long>(o.seed), pools[0].items().size(),
+              pools[1].items().size());
   for (std::size_t b = 0; b < histogram.size(); ++b) {
-    std::printf("  score %3zu-%3zu: %ld\n", 25 * b, 25 * b + 24, histogram[b]);
+    std::printf("  priced work %6ld-%6ld: %ld\n", kBinWork * static_cast<long>(b),
+                kBinWork * static_cast<long>(b + 1) - 1, histogram[b]);
   }
-  for (std::size_t i = 0; i < std::min<std::size_t>(5, pool.items().size()); ++i) {
-    describe(pool.items()[i]);
+  std::vector<Candidate> worst;
+  const char* class_names[2] = {"row", "cone"};
+  for (int cls = 0; cls < 2; ++cls) {
+    const std::vector<Scored>& items = pools[cls].items();
+    for (std::size_t i = 0; i < std::min<std::size_t>(3, items.size()); ++i) describe(items[i]);
+    std::printf("METRIC budget_search_worst_work_%s %ld\n", class_names[cls],
+                items.empty() ? 0L : items.front().score / kWorkWeight);
+    for (const Scored& s : items) worst.push_back(s.c);
   }
   std::printf("METRIC budget_search_candidates %ld\n", o.candidates);
-  std::printf("METRIC budget_search_worst_score %d\n",
-              pool.items().empty() ? 0 : pool.items().front().score);
-  std::vector<Candidate> worst;
-  for (const Scored& s : pool.items()) worst.push_back(s.c);
   // Random equivalence sequences: a separate stream, so that the pack does not depend on
   // the search's count.
   tgt::Rng random_rng(o.seed ^ 0x5EEDULL);
@@ -535,7 +550,10 @@ int main(int argc, char** argv) {
     random_ticks += random.back().n_ticks;
   }
   std::printf("METRIC budget_search_random_ticks %ld\n", random_ticks);
+  std::vector<Candidate> both = worst;
+  both.insert(both.end(), random.begin(), random.end());
   const bool ok = writeBundle(o.out_dir + "/hunt.bundle", worst, traj) &&
-                  writeBundle(o.out_dir + "/random.bundle", random, traj);
+                  writeBundle(o.out_dir + "/random.bundle", random, traj) &&
+                  writeBundle(o.out_dir + "/certificate.bundle", both, traj);
   return ok && !worst.empty() ? 0 : 1;
 }

@@ -11,11 +11,14 @@
 //     constraint binds at the applied torque (StepReport::constraint_binding, eq. 10/14),
 //     and with "stop" the end-effector comes to rest at d_safe (min d within
 //     [d_safe - 2 mm, d_safe + 5 mm], the scenario E stop).
-//   target_replay BUNDLE [budget | equivalence]
+//   target_replay BUNDLE [budget | equivalence | certificate]
 //     Many short sequences, each with its own configuration (replay_format.hpp "bundle",
 //     written by budget_search.cpp): the controller is configured afresh for each. With
 //     "budget" (default) the M7 image also fails when a step exceeds 320 000
-//     instructions; "equivalence" checks the outputs only.
+//     instructions; "equivalence" checks the outputs only; "certificate" (M7 image) also
+//     times every unit of work of every solve (work_probe_recorder.hpp), prints the terms
+//     of the certified tick bound and fails when a unit exceeds its price, the bound
+//     exceeds 160 000 instructions or a step exceeds the bound.
 // The M7 image reports instructions worst/median/p99 over all ticks (and over the binding
 // ticks). Exit 77 = pack missing (CTest: skipped, or failed when configured with CI=true).
 #include <algorithm>
@@ -25,6 +28,7 @@
 
 #include "harness/target_test.hpp"
 #include "replay_format.hpp"
+#include "work_probe_recorder.hpp"
 
 #if defined(LWR_TARGET_CORTEX_M7)
 #include "lwr/hal/cortex_m7/board.hpp"
@@ -38,6 +42,10 @@ namespace tgt = lwr::targets;
 constexpr int kSkip = 77;
 constexpr double kRelTolerance = 1e-9;
 constexpr std::uint64_t kBudgetInstructions = 320'000;
+// The certified bound's limit: half of the 1 ms tick at 480 MHz and 1.5 cycles an
+// instruction, the other half for I/O and the board (docs/targets.md §4, "Tick certificate").
+constexpr std::uint64_t kCertifiedBoundLimit = 160'000;
+bool g_certificate = false;
 constexpr int kMaxSamples = 20000;
 constexpr int kMaxPacks = 8192;
 
@@ -131,11 +139,14 @@ void printMismatch(const tgt::ReplayTick& tick, double rel, const Totals& t) {
 }
 
 // One controller step, counted on the M7 (0 elsewhere).
-std::uint64_t countedStep(const tgt::ReplayTick& tick) {
+std::uint64_t countedStep(const tgt::ReplayTick& tick, [[maybe_unused]] std::uint64_t index) {
 #if defined(LWR_TARGET_CORTEX_M7)
+  if (g_certificate) tgt::WorkProbeRecorder::instance().tickBegin();
   const std::uint64_t t0 = lwr::hal::cortex_m7::instructionsNow();
   g_ctrl.step(tick.js, tick.ob, tick.now_s, g_cmd, g_report);
-  return lwr::hal::cortex_m7::instructionsNow() - t0;
+  const std::uint64_t n = lwr::hal::cortex_m7::instructionsNow() - t0;
+  if (g_certificate) tgt::WorkProbeRecorder::instance().tickEnd(n, index);
+  return n;
 #else
   g_ctrl.step(tick.js, tick.ob, tick.now_s, g_cmd, g_report);
   return 0;
@@ -199,13 +210,16 @@ bool replayPack(File f, Totals& t) {
   tgt::visitConfig(reader, g_cfg, g_traj);
   LWR_TT_CHECK(!reader.overrun && reader.n == n_config);  // same field list on both sides
   LWR_TT_CHECK(lwr::ok(g_ctrl.configure(g_cfg, g_traj)));
+  const bool cone = g_cfg.energy.variant == lwr::control::EnergyVariant::kPointKineticCone ||
+                    g_cfg.energy.variant == lwr::control::EnergyVariant::kArmKineticCone;
+  tgt::WorkProbeRecorder::instance().setClass(cone ? 1 : 0);
   tgt::ReplayTick tick;
   std::uint64_t pack_max = 0;
   const std::uint64_t max_before = t.max_instructions;
   for (std::uint32_t k = 0; k < head[3]; ++k) {
     if (!LWR_TT_CHECK(readAll(f, g_record, sizeof g_record))) return false;
     tgt::decodeTick(g_record, tick);
-    const std::uint64_t n = countedStep(tick);
+    const std::uint64_t n = countedStep(tick, t.ticks);
 #if defined(LWR_TARGET_CORTEX_M7)
     recordInstructions(n, t);
 #endif
@@ -330,14 +344,131 @@ int replayTrace(File f, const Args& a) {
   return lwr::tt::finish("replay");
 }
 
+// Per unit kind and working-set size: the longest timed unit, how many were timed, the
+// price ("METRIC cert_unit_<kind>_s<size>_max / _price / _count").
+[[maybe_unused]] void printUnitTable(const tgt::UnitMaxima& u) {
+  char name[64];
+  for (int k = 0; k < tgt::kUnits; ++k) {
+    for (int s = 0; s < tgt::kSizes; ++s) {
+      if (u.count[k][s] == 0U) continue;
+      const lwr::qp::WorkUnit unit = static_cast<lwr::qp::WorkUnit>(k);
+      const char* suffixes[3] = {"_max", "_price", "_count"};
+      const unsigned long long values[3] = {
+          u.max[k][s], static_cast<unsigned long long>(lwr::qp::price::of(unit, s)), u.count[k][s]};
+      for (int v = 0; v < 3; ++v) {
+        int n = 0;
+        for (const char* p = "cert_unit_"; *p != '\0';) name[n++] = *p++;
+        for (const char* p = tgt::kUnitNames[k]; *p != '\0';) name[n++] = *p++;
+        name[n++] = '_';
+        name[n++] = 's';
+        name[n++] = static_cast<char>('0' + s);
+        for (const char* p = suffixes[v]; *p != '\0';) name[n++] = *p++;
+        name[n] = '\0';
+        lwr::tt::metricUint(name, values[v]);
+      }
+    }
+  }
+}
+
+// The terms of the certified tick bound, term by term, and its checks (M7 image).
+[[maybe_unused]] void reportCertificate() {
+  const char* names[2] = {"row", "cone"};
+  const std::uint64_t limits[2] = {kCertifiedBoundLimit, kBudgetInstructions};
+  tgt::UnitMaxima units;  // both classes: the same solver code
+  for (int cls = 0; cls < 2; ++cls) {
+    const tgt::CertificateTotals& c = tgt::WorkProbeRecorder::instance().totals(cls);
+    for (int k = 0; k < tgt::kUnits; ++k) {
+      for (int z = 0; z < tgt::kSizes; ++z) {
+        units.max[k][z] = std::max(units.max[k][z], c.units.max[k][z]);
+        units.count[k][z] += c.units.count[k][z];
+      }
+    }
+    units.units += c.units.units;
+    units.over_price += c.units.over_price;
+    if (c.ticks == 0U) continue;
+    const std::uint64_t bound = tgt::certifiedBound(c, cls);
+    lwr::tt::print("tick certificate, ");
+    lwr::tt::print(cls == 0 ? "signed energy row or none" : "cone variants");
+    lwr::tt::print(" (instructions): outside the solves ");
+    lwr::tt::printUint(c.outside_max);
+    const char* solve_names[2] = {" + tracking solve head ", " + retreat solve head "};
+    for (int i = 0; i < tgt::kMaxSolvesPerTick; ++i) {
+      lwr::tt::print(solve_names[i]);
+      lwr::tt::printUint(c.head_max[i]);
+      lwr::tt::print(" + refusal ");
+      lwr::tt::printUint(c.refusal_max[i]);
+      lwr::tt::print(" + tail ");
+      lwr::tt::printUint(c.tail_max[i]);
+    }
+    lwr::tt::print(" + work budget ");
+    lwr::tt::printUint(tgt::tickWork(cls));
+    lwr::tt::print(" + counter resolution 280 = ");
+    lwr::tt::printUint(bound);
+    lwr::tt::print(" (limit ");
+    lwr::tt::printUint(limits[cls]);
+    lwr::tt::print("); measured worst step ");
+    lwr::tt::printUint(c.worst_step);
+    lwr::tt::print(" over ");
+    lwr::tt::printUint(c.ticks);
+    lwr::tt::print(" ticks\n");
+    const unsigned long long values[13] = {c.outside_max, c.head_max[0],      c.refusal_max[0],
+                                           c.tail_max[0], c.head_max[1],      c.refusal_max[1],
+                                           c.tail_max[1], tgt::tickWork(cls), bound,
+                                           c.worst_step,  c.worst_step_tick,  c.max_tick_work,
+                                           c.ticks};
+    const char* fields[13] = {"outside_max",
+                              "tracking_head_max",
+                              "tracking_refusal_max",
+                              "tracking_tail_max",
+                              "retreat_head_max",
+                              "retreat_refusal_max",
+                              "retreat_tail_max",
+                              "tick_work",
+                              "bound",
+                              "measured_worst_step",
+                              "measured_worst_step_tick",
+                              "max_tick_work_charged",
+                              "ticks"};
+    char name[64];
+    for (int v = 0; v < 13; ++v) {
+      int n = 0;
+      for (const char* q = "cert_"; *q != '\0';) name[n++] = *q++;
+      for (const char* q = names[cls]; *q != '\0';) name[n++] = *q++;
+      name[n++] = '_';
+      for (const char* q = fields[v]; *q != '\0';) name[n++] = *q++;
+      name[n] = '\0';
+      lwr::tt::metricUint(name, values[v]);
+    }
+    LWR_TT_CHECK(c.max_solves_in_tick <= static_cast<std::uint64_t>(tgt::kMaxSolvesPerTick));
+    LWR_TT_CHECK(c.max_tick_work <= tgt::tickWork(cls));
+    LWR_TT_CHECK(bound <= limits[cls]);
+    LWR_TT_CHECK(c.worst_step <= bound);
+  }
+  printUnitTable(units);
+  lwr::tt::metricUint("cert_units_timed", units.units);
+  lwr::tt::metricUint("cert_units_over_price", units.over_price);
+  LWR_TT_CHECK(units.units > 0U);
+  LWR_TT_CHECK(units.over_price == 0U);
+}
+
 // A bundle of short sequences (budget hunt, random equivalence).
 int replayBundle(File f, const Args& a) {
   const bool budget = a.words[0] == nullptr || std::strcmp(a.words[0], "budget") == 0;
-  if (!budget && std::strcmp(a.words[0], "equivalence") != 0) {
-    lwr::tt::print("usage: target_replay BUNDLE [budget | equivalence]\n");
+  g_certificate = a.words[0] != nullptr && std::strcmp(a.words[0], "certificate") == 0;
+  if (!budget && !g_certificate && std::strcmp(a.words[0], "equivalence") != 0) {
+    lwr::tt::print("usage: target_replay BUNDLE [budget | equivalence | certificate]\n");
     closePack(f);
     return 2;
   }
+#if !defined(LWR_TARGET_CORTEX_M7)
+  if (g_certificate) {
+    lwr::tt::print(
+        "target_replay: the certificate mode needs the Cortex-M7 image (its "
+        "instruction counter)\n");
+    closePack(f);
+    return 2;
+  }
+#endif
   std::uint32_t head[2] = {};  // version, pack count (the magic is read)
   LWR_TT_CHECK(readAll(f, head, sizeof head) && head[0] == tgt::kBundleVersion);
   Totals t;
@@ -353,11 +484,18 @@ int replayBundle(File f, const Args& a) {
 #if defined(LWR_TARGET_CORTEX_M7)
   reportInstructions(t);
   if (budget) LWR_TT_CHECK(t.max_instructions <= kBudgetInstructions);
+  if (g_certificate) reportCertificate();
 #endif
   return lwr::tt::finish("replay");
 }
 
 }  // namespace
+
+// The work meter's probe (lwr/qp/work_meter.hpp): this image's strong definition replaces
+// the firmware's empty weak one; it times the units in the certificate mode only.
+void lwr::qp::workProbe(int unit_or_event, int size, int price) {
+  if (g_certificate) tgt::WorkProbeRecorder::probe(unit_or_event, size, price);
+}
 
 int main(int argc, char** argv) {
   const Args a = readArgs(argc, argv);
