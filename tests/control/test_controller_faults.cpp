@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "controller_fixture.hpp"
+#include "lwr/qp/instantiations.hpp"
 
 using namespace lwr;
 using namespace lwr::control;
@@ -351,4 +352,47 @@ TEST(FaultFlagNames, EveryBitHasADistinctName) {
   EXPECT_STREQ(buf, "none");
   faultsToString(0xffffffffu, buf, 8);  // truncation, still terminated
   EXPECT_EQ(std::strlen(buf), 7u);
+}
+
+// The tick's work budget (docs/targets.md §4 "Tick certificate"): configure() sets it by
+// energy variant; a tick that cannot pay for its solve says so and still commands a torque
+// that satisfies every hard constraint (the best point) or brakes; the next tick with its
+// budget back tracks again.
+TEST_F(ControllerFaults, SpentTickBudgetIsFlaggedAndTheCommandStaysSafe) {
+  EXPECT_EQ(ctrl.solverSettings().max_work, qp::kControllerTickWork);
+  for (const int budget : {0, qp::price::kEvaluation + qp::price::kAssessment - 1}) {
+    ctrl.solverSettings().max_work = budget;
+    tick();
+    EXPECT_TRUE(rep.faults & kTickBudgetExhausted) << budget;
+    EXPECT_TRUE(rep.faults & kQpIterationLimit) << budget;
+    EXPECT_LE(rep.solver_work, budget);
+    EXPECT_TRUE(rep.mode == Mode::kTrackingBestPoint || rep.mode == Mode::kDampedBraking ||
+                rep.mode == Mode::kRetreat)
+        << toString(rep.mode);
+    if (rep.mode == Mode::kTrackingBestPoint) {
+      EXPECT_LE(rep.predicted_S_J, rep.E_lim_J + 1e-9);  // the energy row holds (eq. 14)
+    }
+  }
+  ctrl.solverSettings().max_work = qp::kControllerTickWork;
+  tick();
+  EXPECT_EQ(rep.faults & kTickBudgetExhausted, 0u);
+  EXPECT_EQ(rep.mode, Mode::kTracking);
+  EXPECT_GT(rep.solver_work, 0);
+  EXPECT_LE(rep.solver_work, qp::kControllerTickWork);
+}
+
+TEST(ControllerConfigFaults, TickBudgetFollowsTheEnergyVariant) {
+  Plant plant;
+  const TrajectoryParams traj = squareCycle(plant.eePose());
+  for (const EnergyVariant v : {EnergyVariant::kNone, EnergyVariant::kSignedDirectional,
+                                EnergyVariant::kPointKineticCone, EnergyVariant::kArmKineticCone}) {
+    ControllerConfig cfg;
+    cfg.energy.variant = v;
+    Controller ctrl;
+    ASSERT_EQ(ctrl.configure(cfg, traj), Status::kOk);
+    const bool cone = v == EnergyVariant::kPointKineticCone || v == EnergyVariant::kArmKineticCone;
+    EXPECT_EQ(ctrl.solverSettings().max_work,
+              cone ? qp::kControllerConeTickWork : qp::kControllerTickWork)
+        << toString(v);
+  }
 }
