@@ -26,9 +26,10 @@ inline constexpr int kControllerMaxActiveSetSteps = 48;
 //   kControllerTickWork      the paper's energy row (signed directional, the default) and
 //                            no energy row: certified <= 160 000 instructions a tick;
 //   kControllerConeTickWork  the point and arm cone variants, whose multiplier search
-//                            rebuilds the working set every round: closed-loop runs with
-//                            obstacle velocity noise need up to ~260 000 priced units in
-//                            a tick, so their bound is <= 320 000 (it does not fit 1 ms).
+//                            rebuilds the working set every round: closed-loop runs of
+//                            the fault campaign with obstacle velocity noise spend up to
+//                            this budget in a tick, and less changes their behaviour, so
+//                            their bound is <= 320 000 (it does not fit half the tick).
 inline constexpr int kControllerTickWork = 96000;
 inline constexpr int kControllerConeTickWork = 250000;
 inline Settings controllerSettings(bool cone_variant = false) {

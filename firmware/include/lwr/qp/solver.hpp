@@ -147,11 +147,11 @@ bool allConesHaveZeroC(const Problem<N, M, NC, CD>& p, const Workspace<N, M, NC,
 template <int N, int M, int NC, int CD>
 SolveStatus solveProblem(const Problem<N, M, NC, CD>& p, Workspace<N, M, NC, CD>& ws,
                          Solution<N, M, NC, CD>& sol, const Settings& st) {
+  ws.meter.start(st.max_work);
   if (!validProblem(p)) return invalid(p, ws, sol);
   int max_iter = Workspace<N, M, NC, CD>::kMaxIterations;
   if (st.max_iterations > 0 && st.max_iterations < max_iter) max_iter = st.max_iterations;
   sol.infeasible_constraint = -1;
-  ws.meter.start(st.max_work);
   resetSolveState(p, ws);
   if (!classifyDegenerate(p, ws, st)) {
     sol = Solution<N, M, NC, CD>();
@@ -179,7 +179,6 @@ template <int N, int M, int NC, int CD>
                                 Workspace<N, M, NC, CD>& workspace,
                                 Solution<N, M, NC, CD>& solution, const Settings& settings) {
   probeWork(kWorkSolveBegin);
-  workspace.meter.start(-1);
   const SolveStatus status = detail::solveProblem(problem, workspace, solution, settings);
   solution.work = workspace.meter.used;
   solution.work_exhausted = workspace.meter.refused;

@@ -6,8 +6,9 @@
 //   kStep        one pass of the dual active-set core (dual_active_set.hpp, addConstraint):
 //                the selection of the most violated constraint, the step directions, the
 //                dual step limit and the add (Givens rotations) or the drop of a column;
-//   kRebuildItem one item of a working-set rebuild (working_set.hpp, buildWorkingSet): a
-//                listed id added to the factor, or one equality-optimum pass with its drop;
+//   kRebuildAdd  a listed id of a working-set rebuild added to the factor (working_set.hpp,
+//                addListedIds);
+//   kRebuildDrop one equality-optimum pass of a rebuild with its drop (buildWorkingSet);
 //   kEvaluation  the start of one QP of a cone round (cone_multiplier.hpp, evaluateNu;
 //                cone_rounds.hpp): the Hessian H + 2 nu F^T F, its Cholesky factor,
 //                J = L^-T, the unconstrained minimiser;
@@ -15,10 +16,11 @@
 //                solveNu): the cone assessment at x(nu), the best point and the next nu.
 // A unit's price covers the unit and the bookkeeping up to the next unit (the constraint
 // selection that precedes each active-set step belongs to the unit before it).
-// The prices are Cortex-M7 instructions: upper bounds of each unit at its worst
-// working-set size, checked on the M7 image by tests/targets/qp_unit_costs_on_target.cpp
-// (ctest -R target_qp_unit_costs). The meter is integer arithmetic: a solve stops at the
-// same unit on every platform, so the replays stay bit for bit.
+// The prices are Cortex-M7 instructions by working-set size: the longest unit measured on
+// the M7 image plus a margin, and every unit of the replayed solves is checked against its
+// price there (target_replay ... certificate, ctest -R target_tick_certificate in the
+// cortex-m7 tree). The meter is integer arithmetic: a solve stops at the same unit on
+// every platform, so the replays stay bit for bit.
 //
 // The rest of a solve (validation, set-up, the end: multipliers, best point, warm start)
 // runs once per solve and has no data-dependent loop; it is a fixed term of the tick's
