@@ -1,6 +1,6 @@
 // The tick certificate's measurements on the Cortex-M7 image (docs/targets.md §4, "Tick
-// certificate"): called from the image's lwr::qp::workProbe, it times every unit of work of every
-// real solve with the emulator's instruction counter and splits each tick into
+// certificate"): called from the image's lwr::qp::workProbe, it times every unit of work of
+// every real solve with the emulator's instruction counter and splits each tick into
 //   outside   the step minus its solves (inputs, dynamics, rows, selection, report);
 //   head      a solve's start up to its first unit (validation, set-up);
 //   units     each charged unit up to the next event: must stay within its price;
@@ -8,7 +8,8 @@
 //             still runs: one constraint selection, the clean-up);
 //   tail      a solve's end (multipliers, best point, warm start) up to its return.
 // The certified bound of a tick is then
-//   outside_max + (head + tail of the tracking solve) + (head + tail of the retreat solve)
+//   outside_max + (head + refusal + tail of the tracking solve)
+//   + (head + refusal + tail of the retreat solve)
 //   + the tick's work budget (qp::controllerSettings: by energy variant),
 // because the meter charges the tick's units at most that budget in all and each unit
 // costs at most its price (checked here on every unit of every replayed solve). The terms
