@@ -291,7 +291,9 @@ Candidate mutate(tgt::Rng& rng, const Candidate& parent) {
 }
 
 // Budget class of a configuration (qp::controllerSettings): 1 for the cone variants.
-int budgetClass(const Knobs& k) { return k.variant >= 2 ? 1 : 0; }
+int budgetClass(const Knobs& k) {
+  return control::isConeVariant(static_cast<control::EnergyVariant>(k.variant)) ? 1 : 0;
+}
 
 // Runs a candidate on a freshly configured controller; out (optional) gets every tick.
 Scored run(const Candidate& c, const control::TrajectoryParams& traj, TickOutput* out) {

@@ -17,8 +17,9 @@
 //     "budget" (default) the M7 image also fails when a step exceeds 320 000
 //     instructions; "equivalence" checks the outputs only; "certificate" (M7 image) also
 //     times every unit of work of every solve (work_probe_recorder.hpp), prints the terms
-//     of the certified tick bound and fails when a unit exceeds its price, the bound
-//     exceeds 160 000 instructions or a step exceeds the bound.
+//     of the certified tick bound and fails when a unit exceeds its price, a bound exceeds
+//     its limit (160 000 instructions for the signed energy row, 320 000 for the cones)
+//     or a step exceeds its bound.
 // The M7 image reports instructions worst/median/p99 over all ticks (and over the binding
 // ticks). Exit 77 = pack missing (CTest: skipped, or failed when configured with CI=true).
 #include <algorithm>
@@ -210,9 +211,8 @@ bool replayPack(File f, Totals& t) {
   tgt::visitConfig(reader, g_cfg, g_traj);
   LWR_TT_CHECK(!reader.overrun && reader.n == n_config);  // same field list on both sides
   LWR_TT_CHECK(lwr::ok(g_ctrl.configure(g_cfg, g_traj)));
-  const bool cone = g_cfg.energy.variant == lwr::control::EnergyVariant::kPointKineticCone ||
-                    g_cfg.energy.variant == lwr::control::EnergyVariant::kArmKineticCone;
-  tgt::WorkProbeRecorder::instance().setClass(cone ? 1 : 0);
+  tgt::WorkProbeRecorder::instance().setClass(
+      lwr::control::isConeVariant(g_cfg.energy.variant) ? 1 : 0);
   tgt::ReplayTick tick;
   std::uint64_t pack_max = 0;
   const std::uint64_t max_before = t.max_instructions;
@@ -402,7 +402,9 @@ int replayTrace(File f, const Args& a) {
     }
     lwr::tt::print(" + work budget ");
     lwr::tt::printUint(tgt::tickWork(cls));
-    lwr::tt::print(" + counter resolution 280 = ");
+    lwr::tt::print(" + counter resolution ");
+    lwr::tt::printUint(tgt::kBoundResolutionTerm);
+    lwr::tt::print(" = ");
     lwr::tt::printUint(bound);
     lwr::tt::print(" (limit ");
     lwr::tt::printUint(limits[cls]);

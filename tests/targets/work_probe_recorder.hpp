@@ -158,13 +158,18 @@ inline std::uint64_t tickWork(int cls) {
   return static_cast<std::uint64_t>(qp::controllerSettings(cls == 1).max_work);
 }
 
-// outside_max + the heads, refusals and tails of both solves + the tick's work budget, each
-// measured term read late by at most one counter resolution per reading.
+// Each measured term (outside, and head, refusal, tail of each solve) may be read late by
+// one counter resolution.
+inline constexpr std::uint64_t kBoundResolutionTerm =
+    (1 + 3 * kMaxSolvesPerTick) * kCounterResolution;
+
+// outside_max + the heads, refusals and tails of both solves + the tick's work budget + the
+// counter's resolution on each measured term.
 inline std::uint64_t certifiedBound(const CertificateTotals& t, int cls) {
   std::uint64_t frames = 0;
   for (int i = 0; i < kMaxSolvesPerTick; ++i)
-    frames += t.head_max[i] + t.refusal_max[i] + t.tail_max[i] + 3 * kCounterResolution;
-  return t.outside_max + kCounterResolution + frames + tickWork(cls);
+    frames += t.head_max[i] + t.refusal_max[i] + t.tail_max[i];
+  return t.outside_max + frames + tickWork(cls) + kBoundResolutionTerm;
 }
 
 }  // namespace lwr::targets

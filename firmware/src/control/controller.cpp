@@ -36,9 +36,7 @@ Status Controller::configure(const ControllerConfig& cfg, const TrajectoryParams
   tp.freeze = cfg.obstacle_freeze;
   obstacle_.configure(tp);
   // The tick's work budget follows the energy variant (qp/instantiations.hpp).
-  const bool cone = cfg.energy.variant == EnergyVariant::kPointKineticCone ||
-                    cfg.energy.variant == EnergyVariant::kArmKineticCone;
-  qp_.settings.max_work = qp::controllerSettings(cone).max_work;
+  qp_.settings.max_work = qp::controllerSettings(isConeVariant(cfg.energy.variant)).max_work;
   configured_ = true;
   reset();
   return Status::kOk;
