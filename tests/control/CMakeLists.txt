@@ -66,3 +66,11 @@ lwr_add_gtest(NAME control_arm_pairs_allocations
   SOURCES test_arm_pairs_allocations.cpp
   LIBS lwr::firmware
   LABELS control)
+
+# The controller's whole-arm rows (ControllerConfig::whole_arm) against an independent
+# one-tick prediction of every link's energy.
+lwr_add_gtest(NAME control_whole_arm_rows
+  SOURCES test_whole_arm_rows.cpp
+  LIBS lwr::firmware
+  LABELS control
+  TIMEOUT 300)

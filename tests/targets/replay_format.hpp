@@ -49,6 +49,18 @@ template <class C>
 struct HasLimitMargin<C, std::void_t<decltype(std::declval<C&>().limit_margin)>> : std::true_type {
 };
 
+// Fields after the trajectory's are an optional tail: a pack recorded before they existed
+// (the committed golden packs) ends before them, and the reader keeps their defaults.
+template <class V, class = void>
+struct HasOptionalTail : std::false_type {};
+template <class V>
+struct HasOptionalTail<V, std::void_t<decltype(std::declval<V&>().beginOptionalTail())>>
+    : std::true_type {};
+template <class V>
+void beginOptionalTail(V& v) {
+  if constexpr (HasOptionalTail<V>::value) v.beginOptionalTail();
+}
+
 template <class V, class Cfg, class Traj>
 void visitConfig(V& v, Cfg& c, Traj& t) {
   v(c.dt_s);
@@ -116,6 +128,10 @@ void visitConfig(V& v, Cfg& c, Traj& t) {
   }
   v(t.dwell_s);
   v(t.approach_duration_s);
+  beginOptionalTail(v);
+  v(c.whole_arm.enabled);
+  v(c.whole_arm.link_radius_m);
+  v(c.whole_arm.max_equivalent_mass_kg);
 }
 
 // Flattens every scalar to a double (bool/int/enum converted exactly).
@@ -143,6 +159,12 @@ struct ConfigReader {
   int count;
   int n = 0;
   bool overrun = false;
+  bool in_tail = false;
+  bool tail_missing = false;  // the pack ended at the optional tail: its fields keep defaults
+  void beginOptionalTail() {
+    in_tail = true;
+    tail_missing = n == count;
+  }
   double get() {
     if (n >= count) {
       overrun = true;
@@ -152,6 +174,7 @@ struct ConfigReader {
   }
   template <class T>
   void operator()(T& x) {
+    if (tail_missing) return;
     if constexpr (std::is_same_v<T, bool>) {
       x = get() != 0.0;
     } else if constexpr (std::is_arithmetic_v<T>) {

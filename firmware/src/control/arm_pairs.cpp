@@ -20,7 +20,8 @@ bool validParams(const ArmPairParams& p) {
   return std::isfinite(p.distance_margin_m) && p.distance_margin_m >= 0.0 &&
          std::isfinite(p.max_obstacle_speed_m_s) && p.max_obstacle_speed_m_s >= 0.0 &&
          std::isfinite(p.max_obstacle_accel_m_s2) && p.max_obstacle_accel_m_s2 >= 0.0 &&
-         std::isfinite(p.payload_max_kg) && p.payload_max_kg >= 0.0;
+         std::isfinite(p.payload_max_kg) && p.payload_max_kg >= 0.0 &&
+         std::isfinite(p.max_equivalent_mass_kg) && p.max_equivalent_mass_kg >= 0.0;
 }
 
 bool validBodies(const ArmBodies& bodies) {
@@ -75,22 +76,27 @@ Status pairMass(const ArmPairTick& tick, const ArmPairParams& params, const ArmB
 // v, S (eq. 3, 8), the worst-case prediction and the margin of the selection rule.
 void pairEnergy(const ArmPairTick& tick, const ArmPairParams& params, const ArmBody& body,
                 const ObstaclePrimitive& prim, ArmPairTerm& t) {
-  double v_obs_n = t.cp.n.dot(creditedVelocity(prim));
+  double v_obs_n = params.robot_velocity_only ? 0.0 : t.cp.n.dot(creditedVelocity(prim));
   if (!params.credit_receding_obstacle && v_obs_n > 0.0) v_obs_n = 0.0;
+  const double accel_m_s2 = params.robot_velocity_only ? 0.0 : params.max_obstacle_accel_m_s2;
   t.obstacle_velocity_n_m_s = v_obs_n;
   if (!armBodyMoves(body)) {  // the arm's energy at a fixed body is zero
     t.v_m_s = -v_obs_n;
     t.S_J = 0.0;
-    t.v_plus_max_m_s = -v_obs_n + params.max_obstacle_accel_m_s2 * tick.dyn.dt_s;
+    t.v_plus_max_m_s = -v_obs_n + accel_m_s2 * tick.dyn.dt_s;
     t.margin_J = t.limit.E_lim_J;
     return;
   }
   t.v_m_s = approachVelocity(t.J_C, tick.dyn.qd_rad_s, v_obs_n);
   t.S_J = signedEnergy(t.m_eq_kg, t.v_m_s);
-  t.v_plus_max_m_s = worstApproachVelocity(t, tick.dyn, tick.tau_min_Nm, tick.tau_max_Nm,
-                                           params.max_obstacle_accel_m_s2);
+  t.v_plus_max_m_s =
+      worstApproachVelocity(t, tick.dyn, tick.tau_min_Nm, tick.tau_max_Nm, accel_m_s2);
   t.margin_J = t.limit.E_lim_J - signedEnergy(t.m_eq_kg, t.v_plus_max_m_s);
-  t.needs_row = t.limit.applies && !(t.margin_J >= 0.0);  // NaN: a row
+  t.degenerate =
+      params.max_equivalent_mass_kg > 0.0 && !(t.m_eq_kg <= params.max_equivalent_mass_kg);
+  // A NaN margin asks for a row.
+  t.needs_row = t.limit.applies && !t.degenerate &&
+                (params.row_for_every_pair_in_zone || !(t.margin_J >= 0.0));
 }
 
 void resetDynamicTerms(ArmPairTerm& t) {
@@ -128,7 +134,7 @@ Status computeArmPairTerms(const ArmPairTick& tick, const ArmPairParams& params,
       t.body = static_cast<std::uint8_t>(k);
       t.primitive = static_cast<std::uint8_t>(j);
       const ObstaclePrimitive& prim = tick.obstacles.primitive[static_cast<std::size_t>(j)];
-      if (j >= used || !prim.valid) continue;
+      if (j >= used || !prim.valid || (params.skip_tool && k == kToolArmBody)) continue;
       Status st = pairGeometry(tick, params, body, prim, t);
       if (ok(st) && t.limit.applies && armBodyMoves(body)) st = pairMass(tick, params, body, t);
       if (!ok(st)) {

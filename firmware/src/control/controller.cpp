@@ -35,6 +35,13 @@ Status Controller::configure(const ControllerConfig& cfg, const TrajectoryParams
   tp.filter.reinit_after_s = cfg.obstacle_timeout_s;
   tp.freeze = cfg.obstacle_freeze;
   obstacle_.configure(tp);
+  BodyCapsule tool;
+  tool.a_m = cfg.ee_capsule_a_m;
+  tool.b_m = cfg.ee_capsule_b_m;
+  tool.radius_m = cfg.ee_radius_m;
+  std::array<double, kNumArmLinkBodies> link_radius_m{};
+  link_radius_m.fill(cfg.whole_arm.link_radius_m);
+  arm_bodies_ = makeArmBodies(model_, link_radius_m, tool);
   // The tick's work budget follows the energy variant (qp/instantiations.hpp).
   qp_.settings.max_work = qp::controllerSettings(isConeVariant(cfg.energy.variant)).max_work;
   configured_ = true;
@@ -54,6 +61,9 @@ void Controller::reset() {
   resetJointFreeze(joint_freeze_);
   dead_reckoning_ = DeadReckoningState{};
   obstacle_.reset();
+  // Pair by pair: a whole ArmPairTerms{} temporary (22 KB) would sit on the stack.
+  for (ArmPairTerm& t : arm_pairs_.pair) t = ArmPairTerm{};
+  arm_pairs_.selection = EnergyRowSelection{};
   payload_ = PayloadTracking{};
   velocity_ = VelocityTracking{};
   task_.phase.reset(0.0);
@@ -121,8 +131,8 @@ Command Controller::runTick(const hal::JointStateMsg& js, const hal::ObstacleMsg
   return controlLaw(dyn, now_s, obstacle.fresh, brake, trace);
 }
 
-// Task -> QP -> energy constraint -> solve -> selection. Every stage that cannot produce its
-// part of the QP ends the tick in damped braking with its fault.
+// Task -> QP -> energy constraint -> whole-arm rows -> solve -> selection. Every stage that cannot
+// produce its part of the QP ends the tick in damped braking with its fault.
 Command Controller::controlLaw(const TickDynamics& dyn, double now_s, bool obstacle_fresh,
                                const Command& brake, TickTrace& trace) {
   Command fallback = brake;
@@ -137,6 +147,7 @@ Command Controller::controlLaw(const TickDynamics& dyn, double now_s, bool obsta
   }
   if (!energyStage(dyn, at_command, now_s, obstacle_fresh, fallback.faults, trace.obstacle))
     return fallback;
+  if (!armRowsStage(dyn, now_s, trace.obstacle, fallback.faults, trace.arm)) return fallback;
   trace.solve = solveTrackingQp(fallback.faults);
   const Command selected = selectCommand(dyn, fallback, trace, trace.retreat);
   trace.applied = appliedTrace(at_command, trace.obstacle, selected.tau_Nm);

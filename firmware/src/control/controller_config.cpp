@@ -66,6 +66,15 @@ bool validObstacle(const ControllerConfig& c) {
   return inRange(c.obstacle_filter_time_constant_s, 10.0);
 }
 
+// The link rows look one tick ahead (arm_pairs.hpp): no delayed or held command.
+bool validWholeArm(const ControllerConfig& c) {
+  if (!c.whole_arm.enabled) return true;
+  if (!(nonNegative(c.whole_arm.link_radius_m) && c.whole_arm.link_radius_m <= 0.5)) return false;
+  if (!(finite(c.whole_arm.max_equivalent_mass_kg) && c.whole_arm.max_equivalent_mass_kg > 0.0))
+    return false;
+  return c.command_timing.delay_ticks == 0 && c.command_timing.hold_ticks == 0;
+}
+
 bool validCommandChecks(const ControllerConfig& c) {
   if (!nonNegative(c.max_torque_rate_Nm_s)) return false;
   return finite(c.accept_tolerance) && c.accept_tolerance > 0.0 && c.accept_tolerance < 1.0;
@@ -76,7 +85,7 @@ bool validCommandChecks(const ControllerConfig& c) {
 bool valid(const ControllerConfig& c) {
   if (!(c.dt_s > 0.0 && c.dt_s < 1.0)) return false;
   return validTask(c) && validLimits(c.limits) && validSafety(c) && validObstacle(c) &&
-         validCommandChecks(c);
+         validWholeArm(c) && validCommandChecks(c);
 }
 
 }  // namespace lwr::control

@@ -75,8 +75,8 @@ JointStateUncertainty Controller::jointStateUncertainty() const {
 }
 
 // Objective (eq. 16), torque box and joint-limit rows (eq. 12, 13 + braking); the energy
-// row and cone start unused. The task is the measured state's; the limit rows are written
-// from the state at which the command starts to act (command_timing.hpp).
+// row, the link rows and the cone start unused. The task is the measured state's; the limit rows
+// are written from the state at which the command starts to act (command_timing.hpp).
 bool Controller::assembleTrackingQp(const TickDynamics& dyn, const TickDynamics& at_command,
                                     const Vec6<double>& xdd_c) {
   QpProblem& p = qp_.problem;
@@ -98,6 +98,9 @@ bool Controller::assembleTrackingQp(const TickDynamics& dyn, const TickDynamics&
   p.A.row(kQpEnergyRow).setZero();
   p.lbA(kQpEnergyRow) = -qp::kInf;
   p.ubA(kQpEnergyRow) = qp::kInf;
+  p.A.bottomRows<kQpArmRows>().setZero();
+  p.lbA.tail<kQpArmRows>().setConstant(-qp::kInf);
+  p.ubA.tail<kQpArmRows>().setConstant(qp::kInf);
   p.cones[0] = qp::Cone<kQpVars, kQpConeDim>{};
   return true;
 }

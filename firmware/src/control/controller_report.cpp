@@ -47,6 +47,14 @@ void writeApplied(const AppliedTrace& a, StepReport& r) {
   r.active_bounds = a.active_bounds;
   r.active_rows = a.active_rows;
   r.active_cones = a.active_cones;
+  r.arm_rows_binding = a.arm_rows_binding;
+}
+
+void writeArmRows(const ArmRowsTrace& a, StepReport& r) {
+  r.arm_rows = a.rows;
+  r.arm_min_d_m = a.evaluated ? a.min_d_m : kNotComputed;
+  r.arm_max_excess_J = a.evaluated && a.any_in_zone ? a.max_excess_J : kNotComputed;
+  r.arm_critical_body = a.evaluated && a.any_in_zone ? a.critical_body : -1;
 }
 
 void writeTask(const TaskTrace& t, StepReport& r) {
@@ -80,6 +88,7 @@ void Controller::writeReport(double now_s, const TickTrace& trace, const Command
   report.retreat_iterations = trace.retreat.iterations;
   report.solver_work = trace.solve.work + trace.retreat.work;
   writeApplied(trace.applied, report);
+  writeArmRows(trace.arm, report);
   report.payload_estimate_kg = trace.payload.estimate_kg;
   report.payload_estimate_frozen = trace.payload.frozen;
   report.solver_status = trace.solve.status;

@@ -148,7 +148,9 @@ bool Controller::solveRetreat(const Row7<double>& a, const Vec7<double>& tau_ref
   p.A = tracking.A;
   p.lbA = tracking.lbA;
   p.ubA = tracking.ubA;
-  p.A.row(kQpEnergyRow).setZero();  // the energy row / cone is what cannot be met
+  // The tool's energy row / cone is what cannot be met. The link rows stay: retreating the
+  // tool must not drive a link into the person (no retreat point then: damped braking).
+  p.A.row(kQpEnergyRow).setZero();
   p.lbA(kQpEnergyRow) = -qp::kInf;
   p.ubA(kQpEnergyRow) = qp::kInf;
   p.cones[0] = qp::Cone<kQpVars, kQpConeDim>{};
@@ -184,6 +186,7 @@ AppliedTrace Controller::appliedTrace(const TickDynamics& dyn, const ObstacleTra
     if (!rowActive(p, Ax(r), r, rel)) continue;
     ++a.active_rows;
     if (r == kQpEnergyRow) a.constraint_binding = true;
+    if (r >= kQpArmRow0) ++a.arm_rows_binding;
     if (r < kDof) ++a.limits_active;
   }
   const qp::Cone<kQpVars, kQpConeDim>& k = p.cones[0];

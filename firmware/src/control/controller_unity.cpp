@@ -7,6 +7,7 @@
 // fast-math, so every operation rounds as in separate units.
 #include "command.cpp"
 #include "controller.cpp"
+#include "controller_arm_rows.cpp"
 #include "controller_config.cpp"
 #include "controller_inputs.cpp"
 #include "controller_qp.cpp"

@@ -63,6 +63,22 @@ struct ArmPairParams {
   double max_obstacle_accel_m_s2 = 0.0;   // growth of the approach speed in a tick (selection)
   double payload_max_kg = 0.0;            // rated payload at the tool point (minus what M holds)
   bool credit_receding_obstacle = false;  // false: n^T pdot_O clamped to <= 0 (eq. 3)
+  // The tool has a row or cone of its own (the controller's): its pairs are skipped.
+  bool skip_tool = false;
+  // Every pair whose limit applies gets a row, whatever its margin: for a row stricter than
+  // the one-tick prediction the margin is taken on (an uncertain qd, an accelerating
+  // obstacle over the measurement's age), where an unselected pair is not covered.
+  bool row_for_every_pair_in_zone = false;
+  // The robot is held responsible for its own velocity only: v = J_C qd (the primitive's
+  // velocity neither credited nor charged, no growth of it in the selection); the person's
+  // motion is then taken by the distance (max_obstacle_speed_m_s, distance_margin_m).
+  // Why: with the person's approach speed in v, a person walking at 1 m/s into an arm at
+  // rest gives S = 1/2 m_eq (1 m/s)^2 >> E_lim and no torque can meet the row.
+  bool robot_velocity_only = false;
+  // > 0: a pair whose m_eq exceeds this gets no row (degenerate: the torques barely move C
+  // along n, J_C ~ 0, and the one-tick prediction with m_eq held at q_k blows up S through
+  // n^T Jdot_v qd, which does not vanish with J_C). Its terms are still reported.
+  double max_equivalent_mass_kg = 0.0;
 };
 
 // The tick's quantities. data: updateModel at (q, qd) (body poses, joint axes, L);
@@ -97,9 +113,10 @@ struct ArmPairTerm {
   std::uint8_t body = 0;        // index in ArmBodies
   std::uint8_t primitive = 0;   // index in ObstacleSet
   hal::BodyRegion region = hal::BodyRegion::kUnknown;
-  bool evaluated = false;  // closest points known (a valid, used primitive)
-  bool dynamic = false;    // the terms from J_C on are filled (limit applies)
-  bool needs_row = false;  // moving body, limit applies, margin < 0
+  bool evaluated = false;   // closest points known (a valid, used primitive)
+  bool dynamic = false;     // the terms from J_C on are filled (limit applies)
+  bool needs_row = false;   // moving body, limit applies, margin < 0
+  bool degenerate = false;  // m_eq above max_equivalent_mass_kg: no row
 };
 
 struct EnergyRowSelection {

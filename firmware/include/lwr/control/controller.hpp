@@ -15,6 +15,7 @@
 
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
+#include "lwr/control/arm_pairs.hpp"
 #include "lwr/control/command.hpp"
 #include "lwr/control/command_timing.hpp"
 #include "lwr/control/contact_point.hpp"
@@ -42,11 +43,14 @@
 namespace lwr::control {
 
 // QP layout: 7 variables (tau); rows 0..6 joint limits (bounds on M^-1 tau, rad/s^2),
-// row 7 the signed energy row (m/s^2, +-inf when unused); one cone of dimension 7
-// (point cone uses its first 3 rows; disabled when unused).
+// row 7 the tool's signed energy row (m/s^2, +-inf when unused), rows 8..15 the links'
+// signed energy rows (ControllerConfig::whole_arm; +-inf when unused); one cone of
+// dimension 7 (point cone uses its first 3 rows; disabled when unused).
 inline constexpr int kQpVars = kDof;
-inline constexpr int kQpRows = kDof + 1;
 inline constexpr int kQpEnergyRow = kDof;
+inline constexpr int kQpArmRows = kMaxEnergyRows;
+inline constexpr int kQpArmRow0 = kQpEnergyRow + 1;
+inline constexpr int kQpRows = kQpArmRow0 + kQpArmRows;
 inline constexpr int kQpCones = 1;
 inline constexpr int kQpConeDim = kDof;
 
@@ -87,6 +91,14 @@ struct StepReport {
   double predicted_S_J = 0.0;         // S+ = 1/2 sign(v+) m_eq v+^2 at the applied torque
   double predicted_energy_J = 0.0;    // energy of the active variant at the applied torque
   double arm_kinetic_energy_J = 0.0;  // 1/2 qd^T M qd at the current state
+
+  // Whole-arm rows (ControllerConfig::whole_arm; docs/controller.md "Whole-arm rows"): the
+  // link capsules (link_1..link_6) against the sensed obstacle. NaN / -1 when not computed.
+  int arm_rows = 0;               // link energy rows in this tick's QP
+  int arm_rows_binding = 0;       // ... active at the applied torque
+  double arm_min_d_m = 0.0;       // smallest distance used over the link pairs
+  double arm_max_excess_J = 0.0;  // largest S - E_lim over the link pairs inside d_max
+  int arm_critical_body = -1;     // arm_bodies.hpp index of that pair's link
 
   // Retreat (Mode::kRetreat, docs/controller.md "Retreat"). a_C = J_v qdd + Jdot_v qd is
   // the predicted acceleration of C (eq. 13, 14); -n^T a_C > 0 moves C away from O.
@@ -264,6 +276,10 @@ class Controller {
                           const Vec6<double>& xdd_c);
   bool energyStage(const TickDynamics& dyn, const TickDynamics& at_command, double now_s,
                    bool fresh, std::uint32_t& faults, ObstacleTrace& trace);
+  bool armRowsStage(const TickDynamics& dyn, double now_s, const ObstacleTrace& obstacle,
+                    std::uint32_t& faults, ArmRowsTrace& trace);
+  ArmPairParams armPairParams(const ObstacleTrace& obstacle) const;
+  bool robustLinkContact(const TickDynamics& dyn, const ArmPairTerm& t, EnergyContact& c) const;
   void evaluateContact(const TickDynamics& dyn, const TickDynamics& at_command, double now_s,
                        std::uint32_t& faults, ObstacleTrace& trace);
   double usedDistance(const ClosestPoints& cp, double now_s, ObstacleTrace& trace) const;
@@ -302,6 +318,8 @@ class Controller {
   VelocityTracking velocity_{};
   CommandStart command_start_{};
   QpStorage qp_{};
+  ArmBodies arm_bodies_{};    // the link capsules and the tool's (configure)
+  ArmPairTerms arm_pairs_{};  // this tick's link pairs (keeps each pair's n for the next)
 };
 
 }  // namespace lwr::control

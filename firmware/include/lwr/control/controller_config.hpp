@@ -15,6 +15,21 @@
 
 namespace lwr::control {
 
+// Energy rows for the arm's links (docs/controller.md "Whole-arm rows", docs/method.md §11):
+// besides the tool's row or cone, one signed row (eq. 14, 15) for every link capsule whose
+// pair with the sensed obstacle needs one (the selection rule of arm_pairs.hpp). Off by
+// default (the paper constrains the end effector only).
+struct WholeArmParams {
+  bool enabled = false;
+  // Radius of the capsules of link_0..link_6 (segment from a link's origin to the next
+  // joint's, arm_bodies.hpp): at least the real links' envelope.
+  double link_radius_m = 0.06;
+  // A link pair whose equivalent mass exceeds this gets no row: the torques barely move its
+  // point along n (J_C ~ 0, e.g. link_1 pushed towards its own axis), where the one-tick
+  // prediction is unreliable (arm_pairs.hpp, max_equivalent_mass_kg).
+  double max_equivalent_mass_kg = 1e4;
+};
+
 struct ControllerConfig {
   double dt_s = 1e-3;  // control period, also the prediction step of eq. 13
 
@@ -53,6 +68,9 @@ struct ControllerConfig {
   Vec3<double> ee_capsule_a_m = Vec3<double>(0.0, 0.0, 0.0);
   Vec3<double> ee_capsule_b_m = Vec3<double>(0.0, 0.0, 0.10);
   double ee_radius_m = 0.06;
+  // Energy rows for the links (needs no command delay or hold: configure refuses them
+  // together).
+  WholeArmParams whole_arm{};
 
   // Fallback: damped braking tau = g(q) - brake_damping M(q) qd (energy decays as
   // exp(-2 brake_damping t)); the damping part is scaled down to fit tau limits.

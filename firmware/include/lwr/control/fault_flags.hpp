@@ -39,9 +39,13 @@ enum FaultFlag : std::uint32_t {
   // stopped (its best point is used only if it satisfies every hard constraint) or the
   // retreat solve stopped or was left out; the command is then that point or braking.
   kTickBudgetExhausted = 1u << 20,
+  // Whole-arm rows (ControllerConfig::whole_arm): more link pairs need an energy row than
+  // the QP holds (kQpArmRows), or a link pair could not be evaluated: some part of the arm
+  // would be unconstrained, so the tick brakes (docs/controller.md "Whole-arm rows").
+  kArmRowsOverflow = 1u << 21,
 };
 
-inline constexpr int kNumFaultFlags = 21;
+inline constexpr int kNumFaultFlags = 22;
 
 // Name of ONE flag (the lowest set bit of `flag` if several are set).
 constexpr const char* toString(FaultFlag flag) {
@@ -90,6 +94,8 @@ constexpr const char* toString(FaultFlag flag) {
       return "obstacle_frozen";
     case kTickBudgetExhausted:
       return "tick_budget_exhausted";
+    case kArmRowsOverflow:
+      return "arm_rows_overflow";
   }
   return "unknown";
 }

@@ -57,6 +57,16 @@ struct ObstacleTrace {
   EnergyLimit limit{};                          // eq. 4-6, 9
 };
 
+// The whole-arm rows (controller_arm_rows.cpp).
+struct ArmRowsTrace {
+  bool evaluated = false;  // the link pairs were computed this tick
+  int rows = 0;            // link rows put into the QP
+  double min_d_m = 0.0;
+  double max_excess_J = 0.0;  // over link pairs inside d_max; -inf when none
+  int critical_body = -1;
+  bool any_in_zone = false;
+};
+
 struct SolveTrace {
   bool solved = false;  // the solver ran this tick
   qp::SolveStatus status = qp::SolveStatus::kInvalidInput;
@@ -85,6 +95,7 @@ struct AppliedTrace {
   double retreat_accel_m_s2 = 0.0;
   double predicted_v_m_s = 0.0;
   double predicted_S_J = 0.0;
+  int arm_rows_binding = 0;
 };
 
 struct TickTrace {
@@ -93,6 +104,7 @@ struct TickTrace {
   PayloadTrace payload{};
   TaskTrace task{};
   ObstacleTrace obstacle{};
+  ArmRowsTrace arm{};
   SolveTrace solve{};
   RetreatTrace retreat{};
   AppliedTrace applied{};

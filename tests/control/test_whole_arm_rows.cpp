@@ -1,0 +1,194 @@
+// The controller's whole-arm rows (ControllerConfig::whole_arm, docs/controller.md "Whole-arm
+// rows") checked against an independent one-tick prediction: on random postures, velocities
+// and spheres near a random link, the command the controller writes keeps every link's own
+// signed energy (eq. 8) below its limit (eq. 4-6) one tick ahead in the paper's prediction
+// (eq. 14: n and m_eq held at q_k), computed here without the controller's code:
+//  * the closest points of each link capsule and the sphere (closestPoints),
+//  * J_C by central differences of the forward kinematics at the body-fixed point C, and
+//    n^T Jdot qd by central differences of J_C along qd,
+//  * m_eq from the dense inverse of M (eq. 2),
+//  * v+ = J_C qd+ + dt n^T Jdot qd with qd+ = qd + dt M^-1 (tau - b).
+// The differences are accurate to ~1e-8 relative, so S+ to ~1e-7 J (kTolerance_J 1e-6 J).
+// Also reported, not checked: the same energy with the velocity of C after the tick taken
+// from the kinematics at q + dt qd (J_C(q + dt qd) qd+), i.e. how far eq. 14's first-order
+// prediction is from the second-order one. The same scenes without the rows must break the
+// bound, or the test would not show that the rows do the work.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cmath>
+#include <random>
+
+#include "arm_scene.hpp"
+#include "controller_fixture.hpp"
+#include "lwr/control/arm_bodies.hpp"
+#include "lwr/control/controller.hpp"
+
+namespace lwr::control {
+namespace {
+
+constexpr double kTolerance_J = 1e-6;
+constexpr double kDegenerateMass_kg = 1e4;  // the default max_equivalent_mass_kg
+
+ControllerConfig wholeArmConfig(bool whole_arm) {
+  ControllerConfig c;
+  c.energy.variant = EnergyVariant::kSignedDirectional;
+  c.energy.E_safe_J = 0.01;
+  c.energy.k_N = 0.5;
+  c.energy.d_safe_m = 0.05;
+  c.energy.d_max_m = 0.6;
+  c.whole_arm.enabled = whole_arm;
+  c.whole_arm.max_equivalent_mass_kg = kDegenerateMass_kg;
+  return c;
+}
+
+Vec3<double> pointAt(const Model<double>& model, const Vec7<double>& q, int link,
+                     const Vec3<double>& c_body) {
+  Data<double> d;
+  EXPECT_TRUE(ok(forwardKinematics(model, d, q)));
+  return d.body_pose[link].p + d.body_pose[link].R * c_body;
+}
+
+Row7<double> projectedJacobianFd(const Model<double>& model, const Vec7<double>& q, int link,
+                                 const Vec3<double>& c_body, const Vec3<double>& n) {
+  constexpr double h = 1e-6;
+  Row7<double> J;
+  for (int j = 0; j < kDof; ++j) {
+    Vec7<double> qp = q, qm = q;
+    qp(j) += h;
+    qm(j) -= h;
+    J(j) = n.dot(pointAt(model, qp, link, c_body) - pointAt(model, qm, link, c_body)) / (2 * h);
+  }
+  return J;
+}
+
+struct LinkCheck {
+  int pairs = 0;                         // link pairs inside d_max, not degenerate
+  double worst_excess_J = -1e300;        // max over them of S+ - E_lim (eq. 14)
+  double worst_second_order_J = -1e300;  // the same with C's velocity after the tick
+};
+
+// Every moving link's capsule against the sphere after the command tau.
+LinkCheck checkLinks(const ControllerConfig& cfg, const Model<double>& model, const Vec7<double>& q,
+                     const Vec7<double>& qd, const hal::ObstacleMsg& ob, const Vec7<double>& tau) {
+  Data<double> data;
+  EXPECT_TRUE(ok(updateModel(model, data, q, qd)));
+  const Mat7<double> Minv = data.M.inverse();
+  const Vec7<double> qd_next = qd + cfg.dt_s * (Minv * (tau - data.b));
+  ObstacleGeom g;
+  g.shape = hal::ObstacleShape::kSphere;
+  g.p0 = g.p1 = ob.position_m;
+  g.radius_m = ob.radius_m;
+  LinkCheck out;
+  for (int k = 1; k < kNumArmLinkBodies; ++k) {
+    const ArmBody body = linkArmBody(model, k, cfg.whole_arm.link_radius_m);
+    ClosestPoints cp;
+    EXPECT_TRUE(ok(closestPoints(bodyCapsuleInBase(data, body.link, body.capsule), g,
+                                 Vec3<double>::UnitX(), cp)));
+    // The person's top speed over one tick comes off the distance (armPairParams).
+    const EnergyLimit lim = energyLimit(cp.d_m - cfg.max_obstacle_speed_m_s * cfg.dt_s, cfg.energy);
+    if (!lim.applies) continue;
+    const Pose<double>& X = data.body_pose[body.link];
+    const Vec3<double> c_body = X.R.transpose() * (cp.c - X.p);
+    const Row7<double> J = projectedJacobianFd(model, q, body.link, c_body, cp.n);
+    const double m_eq = 1.0 / J.dot(Minv * J.transpose());
+    if (!(m_eq <= kDegenerateMass_kg)) continue;
+    constexpr double h = 1e-4;  // along qd, for n^T Jdot qd
+    const Row7<double> J_plus =
+        projectedJacobianFd(model, Vec7<double>(q + h * qd), body.link, c_body, cp.n);
+    const Row7<double> J_minus =
+        projectedJacobianFd(model, Vec7<double>(q - h * qd), body.link, c_body, cp.n);
+    const double jdot_qd_n = (J_plus - J_minus).dot(qd) / (2 * h);
+    const double v_next = J.dot(qd_next) + cfg.dt_s * jdot_qd_n;
+    const Row7<double> J_after =
+        projectedJacobianFd(model, Vec7<double>(q + cfg.dt_s * qd), body.link, c_body, cp.n);
+    ++out.pairs;
+    out.worst_excess_J = std::fmax(out.worst_excess_J, signedEnergy(m_eq, v_next) - lim.E_lim_J);
+    out.worst_second_order_J =
+        std::fmax(out.worst_second_order_J, signedEnergy(m_eq, J_after.dot(qd_next)) - lim.E_lim_J);
+  }
+  return out;
+}
+
+struct SceneResult {
+  int tracking_ticks = 0;  // scenes where the QP's point was applied
+  int pairs = 0;
+  double worst_excess_J = -1e300;
+  double worst_second_order_J = -1e300;
+};
+
+SceneResult runScenes(bool whole_arm) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const ControllerConfig cfg = wholeArmConfig(whole_arm);
+  const Model<double> model = makeLwr4Model<double>();
+  static Controller ctl;
+  SceneResult r;
+  for (int trial = 0; trial < 300; ++trial) {
+    const Vec7<double> q = test::randomPosture(rng, model);
+    Vec7<double> qd = test::randomVelocity(rng, 0.8);
+    qd = qd.cwiseMin(0.8 * cfg.limits.qd_max_rad_s).cwiseMax(-0.8 * cfg.limits.qd_max_rad_s);
+    Data<double> data;
+    EXPECT_TRUE(ok(forwardKinematics(model, data, q)));
+    // A sphere 2-30 cm from a random point of link_2..link_6, in a random direction.
+    const int link = 2 + static_cast<int>(rng() % 5);
+    const ArmBody body = linkArmBody(model, link, cfg.whole_arm.link_radius_m);
+    ObstaclePrimitive p =
+        test::primitiveNear(rng, data, body, hal::ObstacleShape::kSphere, 0.02 + 0.28 * u(rng));
+    const hal::ObstacleMsg ob = test::sphereObstacle(p.position_m, p.radius_m, 0.0);
+    EXPECT_EQ(ctl.configure(cfg, test::squareCycle(data.ee_pose)), Status::kOk);
+    hal::JointStateMsg js;
+    js.stamp_s = 0.0;
+    js.q_rad = q;
+    js.qd_rad_s = qd;
+    js.valid = true;
+    hal::TorqueCommandMsg cmd;
+    StepReport rep;
+    ctl.step(js, ob, 0.0, cmd, rep);
+    EXPECT_TRUE(test::withinLimits(cmd.tau_Nm, cfg));
+    if (rep.mode != Mode::kTracking && rep.mode != Mode::kTrackingBestPoint) continue;
+    if ((rep.faults & kCommandClamped) != 0U) continue;  // not the QP's point
+    ++r.tracking_ticks;
+    const LinkCheck c = checkLinks(cfg, model, q, qd, ob, cmd.tau_Nm);
+    r.pairs += c.pairs;
+    r.worst_excess_J = std::fmax(r.worst_excess_J, c.worst_excess_J);
+    r.worst_second_order_J = std::fmax(r.worst_second_order_J, c.worst_second_order_J);
+  }
+  return r;
+}
+
+TEST(WholeArmRows, EveryLinkKeepsItsEnergyLimitOneTickAheadUnderTheCommand) {
+  const SceneResult on = runScenes(true);
+  std::printf(
+      "whole-arm rows on: %d tracking scenes, %d link pairs, worst S+ - E_lim %.3g J (eq. 14), "
+      "%.3g J with C's velocity after the tick\n",
+      on.tracking_ticks, on.pairs, on.worst_excess_J, on.worst_second_order_J);
+  EXPECT_GE(on.tracking_ticks, 100);
+  EXPECT_GE(on.pairs, 300);
+  EXPECT_LE(on.worst_excess_J, kTolerance_J);
+}
+
+TEST(WholeArmRows, WithoutTheRowsTheSameScenesBreakTheLinkLimits) {
+  const SceneResult off = runScenes(false);
+  std::printf("whole-arm rows off: %d tracking scenes, %d link pairs, worst S+ - E_lim %.3g J\n",
+              off.tracking_ticks, off.pairs, off.worst_excess_J);
+  EXPECT_GT(off.worst_excess_J, 100 * kTolerance_J);
+}
+
+TEST(WholeArmRows, ConfigureRefusesADelayedOrHeldCommand) {
+  static Controller ctl;
+  const Pose<double> start = test::Plant{}.eePose();
+  ControllerConfig c = wholeArmConfig(true);
+  EXPECT_EQ(ctl.configure(c, test::squareCycle(start)), Status::kOk);
+  c.command_timing.delay_ticks = 1;
+  EXPECT_EQ(ctl.configure(c, test::squareCycle(start)), Status::kInvalidArgument);
+  c.command_timing.delay_ticks = 0;
+  c.command_timing.hold_ticks = 1;
+  EXPECT_EQ(ctl.configure(c, test::squareCycle(start)), Status::kInvalidArgument);
+  c.command_timing.hold_ticks = 0;
+  c.whole_arm.max_equivalent_mass_kg = 0.0;
+  EXPECT_EQ(ctl.configure(c, test::squareCycle(start)), Status::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace lwr::control
