@@ -79,6 +79,14 @@ void readSensorStatement(const TomlReader& r, control::ControllerConfig& c) {
   c.retreat_when_infeasible = r.boolean("retreat_when_infeasible", c.retreat_when_infeasible);
 }
 
+// Energy rows for the links (docs/controller.md "Whole-arm rows").
+void readWholeArm(const TomlReader& r, control::ControllerConfig& c) {
+  c.whole_arm.enabled = r.boolean("whole_arm_rows", c.whole_arm.enabled);
+  c.whole_arm.link_radius_m = nonNegative(r, "whole_arm_link_radius_m", c.whole_arm.link_radius_m);
+  c.whole_arm.max_equivalent_mass_kg =
+      nonNegative(r, "whole_arm_max_equivalent_mass_kg", c.whole_arm.max_equivalent_mass_kg);
+}
+
 // The input checks' thresholds (docs/controller.md, parameter table); the controller's
 // configure() refuses values outside their ranges.
 void readInputChecks(const TomlReader& r, control::ControllerConfig& c) {
@@ -166,6 +174,7 @@ ControllerSetup buildControllerSetup(const Scenario& sc) {
   c.max_obstacle_speed_m_s = nonNegative(r, "max_obstacle_speed_m_s", c.max_obstacle_speed_m_s);
   c.max_obstacle_accel_m_s2 = nonNegative(r, "max_obstacle_accel_m_s2", c.max_obstacle_accel_m_s2);
   readSensorStatement(r, c);
+  readWholeArm(r, c);
   readInputChecks(r, c);
   // Frozen-sensor detection and dead reckoning at their documented thresholds
   // (docs/controller.md "Frozen sensors", "Joint state lost"); off by default.

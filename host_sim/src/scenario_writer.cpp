@@ -125,6 +125,9 @@ void writeController(TableText& t, const ControllerSetup& s) {
   t.boolean("obstacle_freeze_detection", c.obstacle_freeze.enabled);
   t.boolean("joint_dead_reckoning", c.joint_dead_reckoning.enabled);
   t.boolean("retreat_when_infeasible", c.retreat_when_infeasible);
+  t.boolean("whole_arm_rows", c.whole_arm.enabled);
+  t.number("whole_arm_link_radius_m", c.whole_arm.link_radius_m);
+  t.number("whole_arm_max_equivalent_mass_kg", c.whole_arm.max_equivalent_mass_kg);
   t.number("q_tolerance_rad", c.q_tolerance_rad);
   t.number("qd_plausible_factor", c.qd_plausible_factor);
   t.number("joint_state_timeout_s", c.joint_state_timeout_s);

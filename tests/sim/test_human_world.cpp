@@ -175,24 +175,46 @@ class ContactLinks final : public TickObserver {
   const OdeWorld& world_;
 };
 
-TEST(SimHumanWorld, ScenarioFPersonWalksIntoTheForearm) {
-  const LoadedScenario ls = loadFullScenario(LWR_SCENARIO_DIR "/F.toml");
-  ASSERT_TRUE(ls.scenario.human_sensed);
+// F closed loop with the controller as configured (whole_arm: the file's, or off).
+ContactLinks runScenarioF(bool whole_arm_rows, bool& shipped_with_rows) {
+  LoadedScenario ls = loadFullScenario(LWR_SCENARIO_DIR "/F.toml");
+  EXPECT_TRUE(ls.scenario.human_sensed);
+  shipped_with_rows = ls.setup.config.whole_arm.enabled;
+  ls.setup.config.whole_arm.enabled = whole_arm_rows;
   RunPlant plant(ls, chain());
-  ASSERT_TRUE(plant.backend().sensesHuman());
+  EXPECT_TRUE(plant.backend().sensesHuman());
   control::Controller ctrl;
   ClosedLoop loop(ctrl, plant.hardware(), plant.backend(), plant.gate());
-  ASSERT_EQ(loop.start(ls.setup.config, ls.setup.trajectory), app::AppStatus::kOk);
+  EXPECT_EQ(loop.start(ls.setup.config, ls.setup.trajectory), app::AppStatus::kOk);
   ContactLinks seen(plant.world());
   const double dt = plant.worldConfig().control_dt_s;
   (void)loop.run(std::lround(ls.scenario.duration_s / dt), dt, {&seen}, nullptr);
+  return seen;
+}
+
+// The paper's controller (the tool's row only): the person meets the forearm.
+TEST(SimHumanWorld, ScenarioFWithoutWholeArmRowsThePersonMeetsTheForearm) {
+  bool shipped_with_rows = false;
+  const ContactLinks seen = runScenarioF(false, shipped_with_rows);
   const unsigned forearm = (1u << 4) | (1u << 5);
   ASSERT_GT(seen.first_t, 0.0);
   EXPECT_GT(seen.peak_force, 0.0);
   EXPECT_NE(seen.first_links & forearm, 0u) << "first contact on links " << seen.first_links;
   EXPECT_EQ(seen.links & ~forearm, 0u) << "contacts on links " << seen.links;
-  std::printf("F: first contact %.3f s on links 0x%x (all 0x%x), peak force %.1f N\n", seen.first_t,
-              seen.first_links, seen.links, seen.peak_force);
+  std::printf(
+      "F without whole-arm rows: first contact %.3f s on links 0x%x (all 0x%x), peak "
+      "force %.1f N\n",
+      seen.first_t, seen.first_links, seen.links, seen.peak_force);
+}
+
+// F as shipped (whole_arm_rows = true): the links' rows keep the arm off the person.
+TEST(SimHumanWorld, ScenarioFWithWholeArmRowsNoLinkTouchesThePerson) {
+  bool shipped_with_rows = false;
+  const ContactLinks seen = runScenarioF(true, shipped_with_rows);
+  EXPECT_TRUE(shipped_with_rows);
+  EXPECT_LT(seen.first_t, 0.0) << "contact at " << seen.first_t << " s on links "
+                               << seen.first_links << ", peak " << seen.peak_force << " N";
+  EXPECT_EQ(seen.links, 0u);
 }
 
 }  // namespace

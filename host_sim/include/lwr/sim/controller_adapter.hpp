@@ -29,7 +29,7 @@ ArmGeometry armGeometryFor(const control::ControllerConfig& cfg, const UrdfChain
 struct LoadedScenario {
   Scenario scenario;
   ControllerSetup setup;
-  double link_radius_m = 0.06;
+  double link_radius_m = control::WholeArmParams{}.link_radius_m;  // the controller's default
   // The [faults] tables (scenario_faults.hpp): has_faults = the file has one; the run then
   // goes through the fault decorator (fault_plant.hpp).
   bool has_faults = false;
