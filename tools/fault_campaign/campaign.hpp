@@ -125,7 +125,8 @@ struct RunRow {
   double contact_body_m_eq_kg = 0.0;
   // "Braking at full available torque" over the 100 ms before the first contact:
   //  full_torque_fraction: ticks in a braking/retreat mode whose command is on the
-  //    boundary of the torque box / joint-limit rows (StepReport::limits_active > 0);
+  //    boundary of the torque box / joint-limit rows (StepReport::limits_active > 0) or, with
+  //    whole-arm rows, on a link's energy row (arm_rows_binding > 0);
   //  retreat_fraction: ticks in Mode::kRetreat;
   //  infeasible_ticks: ticks where the controller found the energy limit unreachable with
   //    the obstacle approaching and solved the retreat LP (StepReport::retreat_solved);

@@ -17,6 +17,13 @@ bool isBraking(control::Mode m) { return isBrakingResponse(m); }
 
 std::size_t slot(long k) { return static_cast<std::size_t>(k % kPreContactTicks); }
 
+// The command is on the boundary of what the controller may apply: a torque bound, a
+// joint-limit row or a link's energy row (the retreat keeps those, docs/controller.md
+// "Whole-arm rows").
+bool onFeasibleBoundary(const control::StepReport& rep) {
+  return rep.limits_active > 0 || rep.arm_rows_binding > 0;
+}
+
 }  // namespace
 
 bool isBrakingResponse(control::Mode m) {
@@ -111,7 +118,7 @@ void RunMeter::recordStep(long k, const control::StepReport& rep, double torque_
   h.torque_ratio = torque_ratio;
   h.v_arm = pe_.v_arm;
   h.retreat = rep.mode == control::Mode::kRetreat;
-  h.full_torque = isBraking(rep.mode) && rep.limits_active > 0;
+  h.full_torque = isBraking(rep.mode) && onFeasibleBoundary(rep);
   h.infeasible = rep.retreat_solved;
   h.retreat_accel = rep.retreat_accel_m_s2;
   h.retreat_accel_max = rep.retreat_accel_max_m_s2;
@@ -120,7 +127,7 @@ void RunMeter::recordStep(long k, const control::StepReport& rep, double torque_
 
 void RunMeter::recordRetreat(const control::StepReport& rep, const Hist& h) {
   ++row_.infeasible_ticks;
-  if (h.retreat && rep.limits_active > 0) ++row_.retreat_full_torque_ticks;
+  if (h.retreat && onFeasibleBoundary(rep)) ++row_.retreat_full_torque_ticks;
   // achieved / available; a non-positive maximum (no retreat possible at all) counts
   // as full when the achieved value is at least that maximum.
   const double mx = rep.retreat_accel_max_m_s2;
