@@ -85,6 +85,10 @@ void readWholeArm(const TomlReader& r, control::ControllerConfig& c) {
   c.whole_arm.link_radius_m = nonNegative(r, "whole_arm_link_radius_m", c.whole_arm.link_radius_m);
   c.whole_arm.max_equivalent_mass_kg =
       nonNegative(r, "whole_arm_max_equivalent_mass_kg", c.whole_arm.max_equivalent_mass_kg);
+  c.whole_arm.lead_decel_m_s2 =
+      nonNegative(r, "whole_arm_lead_decel_m_s2", c.whole_arm.lead_decel_m_s2);
+  c.whole_arm.lead_speed_m_s =
+      nonNegative(r, "whole_arm_lead_speed_m_s", c.whole_arm.lead_speed_m_s);
 }
 
 // The input checks' thresholds (docs/controller.md, parameter table); the controller's

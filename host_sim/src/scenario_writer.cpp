@@ -128,6 +128,8 @@ void writeController(TableText& t, const ControllerSetup& s) {
   t.boolean("whole_arm_rows", c.whole_arm.enabled);
   t.number("whole_arm_link_radius_m", c.whole_arm.link_radius_m);
   t.number("whole_arm_max_equivalent_mass_kg", c.whole_arm.max_equivalent_mass_kg);
+  t.number("whole_arm_lead_decel_m_s2", c.whole_arm.lead_decel_m_s2);
+  t.number("whole_arm_lead_speed_m_s", c.whole_arm.lead_speed_m_s);
   t.number("q_tolerance_rad", c.q_tolerance_rad);
   t.number("qd_plausible_factor", c.qd_plausible_factor);
   t.number("joint_state_timeout_s", c.joint_state_timeout_s);

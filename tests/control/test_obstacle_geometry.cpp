@@ -1,6 +1,7 @@
 // Closest points vs sampled brute force; degenerate and penetrating cases.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <random>
 
 #include "control_test_helpers.hpp"
@@ -129,4 +130,25 @@ TEST(ObstacleGeometry, RejectsNonFiniteAndNegativeSizes) {
   o.p0(1) = 0.0;
   o.radius_m = -1.0;
   EXPECT_EQ(closestPoints(r, o, Vec3<double>::UnitX(), cp), Status::kOutOfRange);
+}
+
+// The box search compares boxSignedDistanceValue: it must be boxSignedDistance's value to the
+// bit (inside, outside, on faces, edges and corners), or the closest points would change.
+TEST(ObstacleGeometry, BoxDistanceValueIsBoxSignedDistanceBitForBit) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int inside = 0, outside = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Vec3<double> c(u(rng), u(rng), u(rng));
+    const Vec3<double> half(0.5 * std::fabs(u(rng)), 0.5 * std::fabs(u(rng)), 0.0);
+    Vec3<double> x = c + Vec3<double>(u(rng), u(rng), u(rng));
+    if (i % 4 == 0) x(i % 3) = c(i % 3) + half(i % 3);  // on a face plane
+    Vec3<double> surface, outward;
+    const double full = boxSignedDistance(c, half, x, surface, outward);
+    const double value = boxSignedDistanceValue(c, half, x);
+    ASSERT_EQ(std::memcmp(&full, &value, sizeof full), 0) << i << ": " << full << " vs " << value;
+    (full > 0.0 ? outside : inside)++;
+  }
+  EXPECT_GT(inside, 100);
+  EXPECT_GT(outside, 100);
 }

@@ -1,8 +1,10 @@
 // The controller's whole-arm rows (ControllerConfig::whole_arm, docs/controller.md "Whole-arm
 // rows") checked against an independent one-tick prediction: on random postures, velocities
 // and spheres near a random link, the command the controller writes keeps every link's own
-// signed energy (eq. 8) below its limit (eq. 4-6) one tick ahead in the paper's prediction
-// (eq. 14: n and m_eq held at q_k), computed here without the controller's code:
+// signed energy (eq. 8) one tick ahead in the paper's prediction (eq. 14: n and m_eq held at
+// q_k) below the limit where the link and the person may be after the tick: E_lim (eq. 4-6,
+// continued beyond d_max by the lead ramp E_lim(d_max) + m_eq a (d - d_max)) at
+// d - dt (max(0, v+) + the person's top speed). Computed here without the controller's code:
 //  * the closest points of each link capsule and the sphere (closestPoints),
 //  * J_C by central differences of the forward kinematics at the body-fixed point C, and
 //    n^T Jdot qd by central differences of J_C along qd,
@@ -62,9 +64,17 @@ Row7<double> projectedJacobianFd(const Model<double>& model, const Vec7<double>&
   return J;
 }
 
+// eq. 4-6 inside d_max; beyond it the lead ramp of a link of mass m_eq.
+double limitWithLead(const ControllerConfig& cfg, double d_m, double m_eq_kg) {
+  const EnergyParams& e = cfg.energy;
+  if (d_m <= e.d_max_m) return energyLimit(d_m, e).E_lim_J;
+  const double E_max = e.E_safe_J + e.k_N * (e.d_max_m - e.d_safe_m);
+  return E_max + m_eq_kg * cfg.whole_arm.lead_decel_m_s2 * (d_m - e.d_max_m);
+}
+
 struct LinkCheck {
-  int pairs = 0;                         // link pairs inside d_max, not degenerate
-  double worst_excess_J = -1e300;        // max over them of S+ - E_lim (eq. 14)
+  int pairs = 0;                   // link pairs inside d_max or on the lead ramp, not degenerate
+  double worst_excess_J = -1e300;  // max over them of S+ - E_lim (eq. 14)
   double worst_second_order_J = -1e300;  // the same with C's velocity after the tick
 };
 
@@ -85,9 +95,9 @@ LinkCheck checkLinks(const ControllerConfig& cfg, const Model<double>& model, co
     ClosestPoints cp;
     EXPECT_TRUE(ok(closestPoints(bodyCapsuleInBase(data, body.link, body.capsule), g,
                                  Vec3<double>::UnitX(), cp)));
-    // The person's top speed over one tick comes off the distance (armPairParams).
-    const EnergyLimit lim = energyLimit(cp.d_m - cfg.max_obstacle_speed_m_s * cfg.dt_s, cfg.energy);
-    if (!lim.applies) continue;
+    const double lead_m = cfg.whole_arm.lead_speed_m_s * cfg.whole_arm.lead_speed_m_s /
+                          (2.0 * cfg.whole_arm.lead_decel_m_s2);
+    if (!(cp.d_m <= cfg.energy.d_max_m + lead_m)) continue;
     const Pose<double>& X = data.body_pose[body.link];
     const Vec3<double> c_body = X.R.transpose() * (cp.c - X.p);
     const Row7<double> J = projectedJacobianFd(model, q, body.link, c_body, cp.n);
@@ -102,10 +112,12 @@ LinkCheck checkLinks(const ControllerConfig& cfg, const Model<double>& model, co
     const double v_next = J.dot(qd_next) + cfg.dt_s * jdot_qd_n;
     const Row7<double> J_after =
         projectedJacobianFd(model, Vec7<double>(q + cfg.dt_s * qd), body.link, c_body, cp.n);
+    const double d_next = cp.d_m - cfg.dt_s * (std::fmax(0.0, v_next) + cfg.max_obstacle_speed_m_s);
+    const double E_lim = limitWithLead(cfg, d_next, m_eq);
     ++out.pairs;
-    out.worst_excess_J = std::fmax(out.worst_excess_J, signedEnergy(m_eq, v_next) - lim.E_lim_J);
+    out.worst_excess_J = std::fmax(out.worst_excess_J, signedEnergy(m_eq, v_next) - E_lim);
     out.worst_second_order_J =
-        std::fmax(out.worst_second_order_J, signedEnergy(m_eq, J_after.dot(qd_next)) - lim.E_lim_J);
+        std::fmax(out.worst_second_order_J, signedEnergy(m_eq, J_after.dot(qd_next)) - E_lim);
   }
   return out;
 }
@@ -175,7 +187,7 @@ TEST(WholeArmRows, WithoutTheRowsTheSameScenesBreakTheLinkLimits) {
   EXPECT_GT(off.worst_excess_J, 100 * kTolerance_J);
 }
 
-TEST(WholeArmRows, ConfigureRefusesADelayedOrHeldCommand) {
+TEST(WholeArmRows, ConfigureRefusesADelayedOrHeldCommandAndTheCones) {
   static Controller ctl;
   const Pose<double> start = test::Plant{}.eePose();
   ControllerConfig c = wholeArmConfig(true);
@@ -187,6 +199,11 @@ TEST(WholeArmRows, ConfigureRefusesADelayedOrHeldCommand) {
   EXPECT_EQ(ctl.configure(c, test::squareCycle(start)), Status::kInvalidArgument);
   c.command_timing.hold_ticks = 0;
   c.whole_arm.max_equivalent_mass_kg = 0.0;
+  EXPECT_EQ(ctl.configure(c, test::squareCycle(start)), Status::kInvalidArgument);
+  c.whole_arm.max_equivalent_mass_kg = 1e4;
+  c.energy.variant = EnergyVariant::kPointKineticCone;
+  EXPECT_EQ(ctl.configure(c, test::squareCycle(start)), Status::kInvalidArgument);
+  c.energy.variant = EnergyVariant::kArmKineticCone;
   EXPECT_EQ(ctl.configure(c, test::squareCycle(start)), Status::kInvalidArgument);
 }
 

@@ -132,6 +132,8 @@ void visitConfig(V& v, Cfg& c, Traj& t) {
   v(c.whole_arm.enabled);
   v(c.whole_arm.link_radius_m);
   v(c.whole_arm.max_equivalent_mass_kg);
+  v(c.whole_arm.lead_decel_m_s2);
+  v(c.whole_arm.lead_speed_m_s);
 }
 
 // Flattens every scalar to a double (bool/int/enum converted exactly).

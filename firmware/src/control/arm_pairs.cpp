@@ -21,7 +21,9 @@ bool validParams(const ArmPairParams& p) {
          std::isfinite(p.max_obstacle_speed_m_s) && p.max_obstacle_speed_m_s >= 0.0 &&
          std::isfinite(p.max_obstacle_accel_m_s2) && p.max_obstacle_accel_m_s2 >= 0.0 &&
          std::isfinite(p.payload_max_kg) && p.payload_max_kg >= 0.0 &&
-         std::isfinite(p.max_equivalent_mass_kg) && p.max_equivalent_mass_kg >= 0.0;
+         std::isfinite(p.max_equivalent_mass_kg) && p.max_equivalent_mass_kg >= 0.0 &&
+         std::isfinite(p.lead_decel_m_s2) && p.lead_decel_m_s2 >= 0.0 &&
+         std::isfinite(p.lead_speed_m_s) && p.lead_speed_m_s >= 0.0;
 }
 
 bool validBodies(const ArmBodies& bodies) {
@@ -48,9 +50,27 @@ Status pairGeometry(const ArmPairTick& tick, const ArmPairParams& params, const 
       std::isfinite(prim.stamp_s) ? std::fmax(0.0, tick.now_s - prim.stamp_s) : 0.0;
   t.d_used_m = t.cp.d_m - params.distance_margin_m - params.max_obstacle_speed_m_s * age_s;
   t.region = regionOf(prim);
-  t.limit = energyLimit(t.d_used_m, params.energy[static_cast<std::size_t>(t.region)]);
+  const EnergyParams& e = params.energy[static_cast<std::size_t>(t.region)];
+  t.limit = energyLimit(t.d_used_m, e);
+  // The lead ramp (ArmPairParams::lead_decel_m_s2): E_lim is set once m_eq is known
+  // (leadLimit); here only whether the pair is near enough to need it.
+  const double a = params.lead_decel_m_s2;
+  if (!t.limit.applies && a > 0.0 && e.variant != EnergyVariant::kNone &&
+      t.d_used_m <= e.d_max_m + params.lead_speed_m_s * params.lead_speed_m_s / (2.0 * a)) {
+    t.limit.applies = true;
+    t.limit.zone = 0;
+    t.limit.E_lim_J = energyLimit(e.d_max_m, e).E_lim_J;
+    t.lead = true;
+  }
   t.evaluated = true;
   return Status::kOk;
+}
+
+// E_lim on the lead ramp: E_lim(d_max) + m_eq a (d - d_max).
+void leadLimit(const ArmPairParams& params, ArmPairTerm& t) {
+  if (!t.lead) return;
+  const EnergyParams& e = params.energy[static_cast<std::size_t>(t.region)];
+  t.limit.E_lim_J += t.m_eq_kg * params.lead_decel_m_s2 * (t.d_used_m - e.d_max_m);
 }
 
 // J_C, J_C M^-1, n^T Jdot_v qd, m_eq (eq. 2, 14) at C on a moving body.
@@ -73,6 +93,30 @@ Status pairMass(const ArmPairTick& tick, const ArmPairParams& params, const ArmB
   return Status::kOk;
 }
 
+// dE_lim/dd at the pair's distance when the limit is taken one tick ahead, else 0: zone 2
+// flat, zone 1 k, the lead ramp max(m_eq a, k) (ArmPairParams::limit_one_tick_ahead).
+double limitSlope(const ArmPairParams& params, const ArmPairTerm& t) {
+  if (!params.limit_one_tick_ahead || t.limit.zone == 2) return 0.0;
+  const double k = params.energy[static_cast<std::size_t>(t.region)].k_N;
+  return t.lead ? std::fmax(k, t.m_eq_kg * params.lead_decel_m_s2) : k;
+}
+
+// How fast the person may close the distance over the tick: its stated top speed when the
+// arm is held to its own velocity (v then leaves the person's motion out), else 0 (v has it).
+double personSpeed(const ArmPairParams& params) {
+  return params.robot_velocity_only ? params.max_obstacle_speed_m_s : 0.0;
+}
+
+// The E_lim the row bounds S(v+) by: E' = E_lim - s dt v_person, then 1/2 m_eq v_max^2 with
+// v_max the root of 1/2 m_eq v^2 + s dt v = E' (E' <= 0: v+ <= 0 travels no closer, E').
+double rowEnergyLimit(const ArmPairParams& params, const ArmPairTerm& t, double dt_s) {
+  const double s_dt = limitSlope(params, t) * dt_s;
+  const double E = t.limit.E_lim_J - s_dt * personSpeed(params);
+  if (!(s_dt > 0.0) || !(E > 0.0) || !(t.m_eq_kg > 0.0)) return E;
+  const double v_max = (std::sqrt(s_dt * s_dt + 2.0 * t.m_eq_kg * E) - s_dt) / t.m_eq_kg;
+  return 0.5 * t.m_eq_kg * v_max * v_max;
+}
+
 // v, S (eq. 3, 8), the worst-case prediction and the margin of the selection rule.
 void pairEnergy(const ArmPairTick& tick, const ArmPairParams& params, const ArmBody& body,
                 const ObstaclePrimitive& prim, ArmPairTerm& t) {
@@ -85,13 +129,17 @@ void pairEnergy(const ArmPairTick& tick, const ArmPairParams& params, const ArmB
     t.S_J = 0.0;
     t.v_plus_max_m_s = -v_obs_n + accel_m_s2 * tick.dyn.dt_s;
     t.margin_J = t.limit.E_lim_J;
+    t.row_E_lim_J = t.limit.E_lim_J;
     return;
   }
   t.v_m_s = approachVelocity(t.J_C, tick.dyn.qd_rad_s, v_obs_n);
   t.S_J = signedEnergy(t.m_eq_kg, t.v_m_s);
   t.v_plus_max_m_s =
       worstApproachVelocity(t, tick.dyn, tick.tau_min_Nm, tick.tau_max_Nm, accel_m_s2);
-  t.margin_J = t.limit.E_lim_J - signedEnergy(t.m_eq_kg, t.v_plus_max_m_s);
+  const double travel_J = limitSlope(params, t) * tick.dyn.dt_s *
+                          (std::fmax(0.0, t.v_plus_max_m_s) + personSpeed(params));
+  t.margin_J = t.limit.E_lim_J - travel_J - signedEnergy(t.m_eq_kg, t.v_plus_max_m_s);
+  t.row_E_lim_J = rowEnergyLimit(params, t, tick.dyn.dt_s);
   t.degenerate =
       params.max_equivalent_mass_kg > 0.0 && !(t.m_eq_kg <= params.max_equivalent_mass_kg);
   // A NaN margin asks for a row.
@@ -103,6 +151,12 @@ void resetDynamicTerms(ArmPairTerm& t) {
   const ClosestPoints cp = t.cp;  // keeps n for the next call's fallback
   t = ArmPairTerm{};
   t.cp = cp;
+}
+
+// A pair that is not evaluated this tick: only what the selection and the readers look at
+// (clearing the whole term of all 64 pairs was a fifth of a whole-arm tick on the M7).
+void markUnused(ArmPairTerm& t) {
+  t.evaluated = t.dynamic = t.needs_row = t.degenerate = t.lead = false;
 }
 
 }  // namespace
@@ -130,11 +184,16 @@ Status computeArmPairTerms(const ArmPairTick& tick, const ArmPairParams& params,
     const ArmBody& body = tick.bodies.body[static_cast<std::size_t>(k)];
     for (int j = 0; j < kMaxObstaclePrimitives; ++j) {
       ArmPairTerm& t = out.pair[static_cast<std::size_t>(armPairIndex(k, j))];
+      const ObstaclePrimitive& prim = tick.obstacles.primitive[static_cast<std::size_t>(j)];
+      if (j >= used || !prim.valid || (params.skip_tool && k == kToolArmBody)) {
+        markUnused(t);
+        t.body = static_cast<std::uint8_t>(k);
+        t.primitive = static_cast<std::uint8_t>(j);
+        continue;
+      }
       resetDynamicTerms(t);
       t.body = static_cast<std::uint8_t>(k);
       t.primitive = static_cast<std::uint8_t>(j);
-      const ObstaclePrimitive& prim = tick.obstacles.primitive[static_cast<std::size_t>(j)];
-      if (j >= used || !prim.valid || (params.skip_tool && k == kToolArmBody)) continue;
       Status st = pairGeometry(tick, params, body, prim, t);
       if (ok(st) && t.limit.applies && armBodyMoves(body)) st = pairMass(tick, params, body, t);
       if (!ok(st)) {
@@ -144,6 +203,7 @@ Status computeArmPairTerms(const ArmPairTick& tick, const ArmPairParams& params,
       }
       if (!t.limit.applies) continue;
       t.dynamic = true;
+      leadLimit(params, t);
       pairEnergy(tick, params, body, prim, t);
     }
   }

@@ -79,12 +79,12 @@ bool Controller::robustLinkContact(const TickDynamics& dyn, const ArmPairTerm& t
 // The link pairs' parameters from the configuration: the obstacle's energy profile for
 // every region (the HAL's obstacle carries none) and the tool's distance shrink. The links
 // are held responsible for their own velocity (docs/controller.md "Whole-arm rows"): the
-// person's motion enters as distance, its top speed times the sample's age plus one tick.
+// person's motion enters as distance, its top speed times the sample's age, and E_lim is
+// taken one tick ahead, where the link and the person (at its top speed) may have got to.
 ArmPairParams Controller::armPairParams(const ObstacleTrace& obstacle) const {
   ArmPairParams p;
   p.energy.fill(cfg_.energy);
-  p.distance_margin_m = cfg_.obstacle_distance_margin_m + obstacle.filter_margin_m +
-                        cfg_.max_obstacle_speed_m_s * cfg_.dt_s;
+  p.distance_margin_m = cfg_.obstacle_distance_margin_m + obstacle.filter_margin_m;
   p.max_obstacle_speed_m_s = cfg_.max_obstacle_speed_m_s;
   p.max_obstacle_accel_m_s2 = 0.0;
   p.payload_max_kg = cfg_.payload_max_kg;
@@ -92,6 +92,9 @@ ArmPairParams Controller::armPairParams(const ObstacleTrace& obstacle) const {
   p.skip_tool = true;
   p.robot_velocity_only = true;
   p.max_equivalent_mass_kg = cfg_.whole_arm.max_equivalent_mass_kg;
+  p.lead_decel_m_s2 = cfg_.whole_arm.lead_decel_m_s2;
+  p.lead_speed_m_s = cfg_.whole_arm.lead_speed_m_s;
+  p.limit_one_tick_ahead = true;
   // The row below is stricter than the selection's one-tick prediction when qd is an
   // estimate (its error bound) or n is uncertain (the filter: robustLinkContact).
   p.row_for_every_pair_in_zone = cfg_.velocity_estimator.enabled || obstacle_.filterOn();
@@ -133,7 +136,7 @@ bool Controller::armRowsStage(const TickDynamics& dyn, double now_s, const Obsta
     Row7<double> a;
     double ub = 0.0;
     if ((obstacle_.filterOn() && !robustLinkContact(dyn, t, c)) ||
-        !ok(signedEnergyRow(dyn, c, t.limit.E_lim_J, a, ub))) {
+        !ok(signedEnergyRow(dyn, c, t.row_E_lim_J, a, ub))) {
       faults |= kArmRowsOverflow;
       return false;
     }

@@ -66,12 +66,18 @@ bool validObstacle(const ControllerConfig& c) {
   return inRange(c.obstacle_filter_time_constant_s, 10.0);
 }
 
-// The link rows look one tick ahead (arm_pairs.hpp): no delayed or held command.
+// The link rows look one tick ahead (arm_pairs.hpp): no delayed or held command; and only
+// with the signed energy row for the tool.
 bool validWholeArm(const ControllerConfig& c) {
   if (!c.whole_arm.enabled) return true;
   if (!(nonNegative(c.whole_arm.link_radius_m) && c.whole_arm.link_radius_m <= 0.5)) return false;
   if (!(finite(c.whole_arm.max_equivalent_mass_kg) && c.whole_arm.max_equivalent_mass_kg > 0.0))
     return false;
+  if (!inRange(c.whole_arm.lead_decel_m_s2, 1000.0) || !inRange(c.whole_arm.lead_speed_m_s, 100.0))
+    return false;
+  // With a cone variant the tick would not fit the step budget (docs/targets.md §4: the
+  // cones' work budget and the link pairs together measured 329 600 instructions).
+  if (isConeVariant(c.energy.variant)) return false;
   return c.command_timing.delay_ticks == 0 && c.command_timing.hold_ticks == 0;
 }
 

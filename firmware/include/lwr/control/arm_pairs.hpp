@@ -79,6 +79,24 @@ struct ArmPairParams {
   // along n, J_C ~ 0, and the one-tick prediction with m_eq held at q_k blows up S through
   // n^T Jdot_v qd, which does not vanish with J_C). Its terms are still reported.
   double max_equivalent_mass_kg = 0.0;
+  // > 0: no jump at the zone's edge. Beyond d_max the limit continues as the energy an arm
+  // braking at lead_decel_m_s2 along n sheds before it reaches d_max:
+  //   E_lim(d) = E_lim(d_max) + m_eq lead_decel_m_s2 (d - d_max)
+  // (in speed: v_lim^2 = v_max(d_max)^2 + 2 a (d - d_max)), so a pair that arrives fast is
+  // constrained before it enters. Pairs up to d_max + lead_speed_m_s^2 / (2 a) are evaluated:
+  // beyond, v_lim exceeds lead_speed_m_s, the stated bound on any arm point's speed along n.
+  double lead_decel_m_s2 = 0.0;
+  double lead_speed_m_s = 0.0;
+  // E_lim taken where C will be after the tick: d - dt max(0, v+). The paper compares v at
+  // k+1 with E_lim at d_k, which lags by s dt v per tick (s the slope of E_lim(d): k in the
+  // transition zone, m_eq lead_decel_m_s2 on the lead ramp, 40x steeper for a 9 kg link at
+  // 2 m/s^2). With E_lim(d - dt v+) ~ E_lim(d) - s dt v+, the row's condition
+  // 1/2 m_eq v+^2 + s dt v+ <= E_lim(d) stays linear in tau: v+ <= v_max with
+  // v_max = (-s dt + sqrt((s dt)^2 + 2 m_eq E_lim)) / m_eq (row_E_lim_J = 1/2 m_eq v_max^2).
+  // The slope is the larger of the two ramps' on the lead ramp (conservative across d_max).
+  // With robot_velocity_only the person may close d by max_obstacle_speed_m_s dt as well:
+  // E_lim(d) - s dt max_obstacle_speed_m_s takes the place of E_lim(d).
+  bool limit_one_tick_ahead = false;
 };
 
 // The tick's quantities. data: updateModel at (q, qd) (body poses, joint axes, L);
@@ -109,7 +127,8 @@ struct ArmPairTerm {
   double d_used_m = 0.0;
   EnergyLimit limit;            // eq. 4-6, 9 at d_used
   double v_plus_max_m_s = 0.0;  // worst case of eq. 14 over the torque box
-  double margin_J = 0.0;        // E_lim - S(v_plus_max)
+  double margin_J = 0.0;        // E_lim - S(v_plus_max) (- s dt v_plus_max, one tick ahead)
+  double row_E_lim_J = 0.0;     // the energy the row bounds S(v+) by (= E_lim, or see above)
   std::uint8_t body = 0;        // index in ArmBodies
   std::uint8_t primitive = 0;   // index in ObstacleSet
   hal::BodyRegion region = hal::BodyRegion::kUnknown;
@@ -117,6 +136,7 @@ struct ArmPairTerm {
   bool dynamic = false;     // the terms from J_C on are filled (limit applies)
   bool needs_row = false;   // moving body, limit applies, margin < 0
   bool degenerate = false;  // m_eq above max_equivalent_mass_kg: no row
+  bool lead = false;        // beyond d_max, on the lead ramp (lead_decel_m_s2)
 };
 
 struct EnergyRowSelection {

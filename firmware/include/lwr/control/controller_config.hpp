@@ -28,6 +28,11 @@ struct WholeArmParams {
   // point along n (J_C ~ 0, e.g. link_1 pushed towards its own axis), where the one-tick
   // prediction is unreliable (arm_pairs.hpp, max_equivalent_mass_kg).
   double max_equivalent_mass_kg = 1e4;
+  // No jump at the zone's edge (arm_pairs.hpp, lead_decel_m_s2): beyond d_max a link's limit
+  // grows as the energy it sheds braking at lead_decel_m_s2 along n, up to where its speed
+  // limit exceeds lead_speed_m_s (a bound on any link point's speed). 0: the paper's edge.
+  double lead_decel_m_s2 = 2.0;
+  double lead_speed_m_s = 3.0;
 };
 
 struct ControllerConfig {

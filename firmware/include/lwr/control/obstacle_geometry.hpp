@@ -120,6 +120,19 @@ inline double boxSignedDistance(const Vec3<double>& center, const Vec3<double>& 
   return qv(axis);  // <= 0
 }
 
+// boxSignedDistance's value alone, by the same operations (the same bits): what the search
+// along the segment compares, without the surface point and the direction it does not use.
+inline double boxSignedDistanceValue(const Vec3<double>& center, const Vec3<double>& half,
+                                     const Vec3<double>& x) {
+  const Vec3<double> rel = x - center;
+  const Vec3<double> qv = rel.cwiseAbs() - half;
+  if ((qv.array() > 0.0).any()) {
+    const Vec3<double> surface = center + rel.cwiseMax(-half).cwiseMin(half);
+    return (x - surface).norm();
+  }
+  return qv.maxCoeff();
+}
+
 // The end-effector capsule (in base frame) against one obstacle.
 [[nodiscard]] inline Status closestPoints(const CapsuleGeom& robot, const ObstacleGeom& obs,
                                           const Vec3<double>& n_fallback, ClosestPoints& out) {
@@ -137,8 +150,7 @@ inline double boxSignedDistance(const Vec3<double>& center, const Vec3<double>& 
   if (obs.shape == hal::ObstacleShape::kBox) {
     const Vec3<double> ab = robot.b - robot.a;
     auto sd = [&](double t) {
-      Vec3<double> s, o;
-      return boxSignedDistance(obs.p0, obs.half_extents_m, robot.a + t * ab, s, o);
+      return boxSignedDistanceValue(obs.p0, obs.half_extents_m, Vec3<double>(robot.a + t * ab));
     };
     // Golden-section search for the minimum of the convex function sd(t), t in [0, 1].
     constexpr double kInvPhi = 0.6180339887498949;
