@@ -4,12 +4,14 @@
 // joint states that jump to postures near or past the position limits (within
 // q_tolerance_rad) at up to full speed, obstacles of every shape at every distance and
 // direction, dropped, stale (latent stamps) or frozen from an earlier tick, non-finite
-// inputs, all three energy variants, payload estimator, obstacle filter and retreat on or
-// off, a warm start left by a different tick. Each sequence is scored on the host by the
+// inputs, all three energy variants, payload estimator, obstacle filter, retreat and the
+// whole-arm rows on or off (with them, half of the obstacles about a link), a warm start
+// left by a different tick. Each sequence is scored on the host by the
 // solver work of its most expensive tick (StepReport::solver_work: the priced units of the
 // tracking and retreat solves, qp/work_meter.hpp, which the tick certificate bounds), ties
-// broken by active-set steps. The worst are kept apart for the two budget classes (the
-// signed energy row, and the cone variants: qp::controllerSettings).
+// broken by active-set steps. The worst are kept apart for the three certificate classes
+// (the signed energy row, the cone variants: qp::controllerSettings; and the signed row with
+// the whole-arm rows, whose outside part differs). The score does not hunt the outside part.
 // Search: random candidates, then mutations of the worst found; seeded, deterministic,
 // bounded in count. Writes
 //   OUT/hunt.bundle    the worst KEEP sequences of each budget class (replayed on the M7
@@ -54,6 +56,7 @@ struct Knobs {
   bool obstacle_filter = false;
   bool retreat = true;
   bool time_scaling = false;
+  bool whole_arm = false;  // the links' energy rows (ControllerConfig::whole_arm)
 };
 
 struct Candidate {
@@ -99,6 +102,8 @@ control::ControllerConfig makeConfig(const Knobs& k) {
     cfg.obstacle_filter_time_constant_s = 0.02;
   }
   cfg.time_scaling.enabled = k.time_scaling;
+  // The whole-arm rows need the signed energy row (configure refuses them with the cones).
+  cfg.whole_arm.enabled = k.whole_arm && !control::isConeVariant(cfg.energy.variant);
   return cfg;
 }
 
@@ -110,6 +115,15 @@ control::TrajectoryParams makeTrajectory() {
 Vec3<double> eePosition(const Vec7<double>& q) {
   g_plant.q = q;
   return g_plant.eePose().p;
+}
+
+// A point on link_1..link_6's segment (the whole-arm rows' capsules) at posture q.
+Vec3<double> linkPoint(tgt::Rng& rng, const Vec7<double>& q) {
+  g_plant.q = q;
+  (void)g_plant.eePose();
+  const int link = 1 + static_cast<int>(rng.next() % 6U);
+  const lwr::Pose<double>& X = g_plant.data.body_pose[link];
+  return X.p + rng.uniform(0, 1) * (X.R * g_plant.model.joint_origin_m[link]);
 }
 
 Vec3<double> randomDirection(tgt::Rng& rng) {
@@ -203,6 +217,7 @@ Knobs randomKnobs(tgt::Rng& rng) {
   k.obstacle_filter = rng.uniform(0, 1) < 0.4;
   k.retreat = rng.uniform(0, 1) < 0.7;
   k.time_scaling = rng.uniform(0, 1) < 0.3;
+  k.whole_arm = rng.uniform(0, 1) < 0.5;
   return k;
 }
 
@@ -211,9 +226,12 @@ void regenerateTick(tgt::Rng& rng, Candidate& c, int k) {
   const hal::JointStateMsg* pjs = k > 0 ? &c.js[k - 1] : nullptr;
   const hal::ObstacleMsg* pob = k > 0 ? &c.ob[k - 1] : nullptr;
   c.js[k] = randomJointState(rng, c.now_s[k], pjs);
-  const Vec3<double> ee =
-      c.js[k].q_rad.allFinite() ? eePosition(c.js[k].q_rad) : Vec3<double>(0.5, 0, 0.5);
-  c.ob[k] = randomObstacle(rng, c.now_s[k], ee, pob);
+  const bool finite_q = c.js[k].q_rad.allFinite();
+  Vec3<double> near = finite_q ? eePosition(c.js[k].q_rad) : Vec3<double>(0.5, 0, 0.5);
+  // With the whole-arm rows, half of the obstacles are placed about a link instead.
+  if (c.knobs.whole_arm && finite_q && rng.uniform(0, 1) < 0.5)
+    near = linkPoint(rng, c.js[k].q_rad);
+  c.ob[k] = randomObstacle(rng, c.now_s[k], near, pob);
 }
 
 Candidate randomCandidate(tgt::Rng& rng) {
@@ -257,12 +275,13 @@ Candidate mutate(tgt::Rng& rng, const Candidate& parent) {
         break;
       case 6: {  // a different configuration knob
         Knobs r = randomKnobs(rng);
-        const std::uint64_t which = rng.next() % 5U;
+        const std::uint64_t which = rng.next() % 6U;
         if (which == 0) c.knobs.variant = r.variant;
         if (which == 1) c.knobs.payload_estimator = !c.knobs.payload_estimator;
         if (which == 2) c.knobs.obstacle_filter = !c.knobs.obstacle_filter;
         if (which == 3) c.knobs.retreat = !c.knobs.retreat;
         if (which == 4) c.knobs.scenario_E = !c.knobs.scenario_E;
+        if (which == 5) c.knobs.whole_arm = !c.knobs.whole_arm;
         break;
       }
       case 7:
@@ -292,7 +311,8 @@ Candidate mutate(tgt::Rng& rng, const Candidate& parent) {
 
 // Budget class of a configuration (qp::controllerSettings): 1 for the cone variants.
 int budgetClass(const Knobs& k) {
-  return control::isConeVariant(static_cast<control::EnergyVariant>(k.variant)) ? 1 : 0;
+  if (control::isConeVariant(static_cast<control::EnergyVariant>(k.variant))) return 1;
+  return k.whole_arm ? 2 : 0;
 }
 
 // Runs a candidate on a freshly configured controller; out (optional) gets every tick.
@@ -332,7 +352,7 @@ bool sameTick(const Candidate& a, const Candidate& b, int k) {
 bool sameKnobs(const Knobs& x, const Knobs& y) {
   return x.variant == y.variant && x.scenario_E == y.scenario_E &&
          x.payload_estimator == y.payload_estimator && x.obstacle_filter == y.obstacle_filter &&
-         x.retreat == y.retreat && x.time_scaling == y.time_scaling;
+         x.retreat == y.retreat && x.time_scaling == y.time_scaling && x.whole_arm == y.whole_arm;
 }
 
 // Same knobs and inputs (a mutation that changed nothing, or only an unused field).
@@ -431,9 +451,10 @@ void describe(const Scored& s) {
   const Knobs& k = s.c.knobs;
   std::printf(
       "  score %ld (tick %d of %d: %d active-set steps, %d cone rounds) %s %s payload=%d "
-      "filter=%d retreat=%d time_scaling=%d\n",
+      "filter=%d retreat=%d time_scaling=%d whole_arm=%d\n",
       s.score, s.worst_tick, s.c.n_ticks, s.iterations, s.cone_rounds, variantName(k.variant),
-      k.scenario_E ? "E" : "C", k.payload_estimator, k.obstacle_filter, k.retreat, k.time_scaling);
+      k.scenario_E ? "E" : "C", k.payload_estimator, k.obstacle_filter, k.retreat, k.time_scaling,
+      k.whole_arm);
 }
 
 struct Options {
@@ -514,32 +535,39 @@ int main(int argc, char** argv) {
   if (const int rc = parse(argc, argv, o); rc != 0) return rc == 1 ? 0 : 2;
   const control::TrajectoryParams traj = makeTrajectory();
   tgt::Rng rng(o.seed);
-  // One pool per budget class (0: the signed energy row, 1: the cone variants), each
-  // keeping the worst `keep`: the classes have their own tick budgets.
-  Pool pools[2] = {Pool(static_cast<std::size_t>(o.keep)), Pool(static_cast<std::size_t>(o.keep))};
+  // One pool per budget class (0: the signed energy row, 1: the cone variants, 2: the signed
+  // row with the whole-arm rows), each keeping the worst `keep`: the classes have their own
+  // tick budgets or outside parts.
+  constexpr int kClasses = 3;
+  const auto keep = static_cast<std::size_t>(o.keep);
+  Pool pools[kClasses] = {Pool(keep), Pool(keep), Pool(keep)};
   const long random_phase = o.candidates / 2;  // then mutations of the worst found
   constexpr long kBinWork = 32000;             // histogram bins of the worst tick's priced work
   std::vector<long> histogram(9, 0);
   for (long n = 0; n < o.candidates; ++n) {
     // A class with nothing kept yet (a small --candidates) has no parent: a random one.
-    const bool mutating = n >= random_phase && !pools[n % 2].items().empty();
-    Candidate c = mutating ? mutate(rng, pools[n % 2].pick(rng)) : randomCandidate(rng);
+    const auto cls = static_cast<std::size_t>(n % kClasses);
+    const bool mutating = n >= random_phase && !pools[cls].items().empty();
+    Candidate c = mutating ? mutate(rng, pools[cls].pick(rng)) : randomCandidate(rng);
     // The mutation phase alternates between the classes; keep the parent's class.
-    if (n >= random_phase) c.knobs.variant = (n % 2 == 0) ? 1 : std::max(2, c.knobs.variant);
+    if (n >= random_phase) {
+      c.knobs.variant = cls == 1 ? std::max(2, c.knobs.variant) : 1;
+      c.knobs.whole_arm = cls == 2;
+    }
     const Scored s = run(c, traj, nullptr);
     histogram[static_cast<std::size_t>(std::min(8L, s.score / kWorkWeight / kBinWork))]++;
     pools[budgetClass(c.knobs)].offer(s);
   }
-  std::printf("budget_search: %ld candidates (seed %llu), worst %zu + %zu kept\n", o.candidates,
-              static_cast<unsigned long long>(o.seed), pools[0].items().size(),
-              pools[1].items().size());
+  std::printf("budget_search: %ld candidates (seed %llu), worst %zu + %zu + %zu kept\n",
+              o.candidates, static_cast<unsigned long long>(o.seed), pools[0].items().size(),
+              pools[1].items().size(), pools[2].items().size());
   for (std::size_t b = 0; b < histogram.size(); ++b) {
     std::printf("  priced work %6ld-%6ld: %ld\n", kBinWork * static_cast<long>(b),
                 kBinWork * static_cast<long>(b + 1) - 1, histogram[b]);
   }
   std::vector<Candidate> worst;
-  const char* class_names[2] = {"row", "cone"};
-  for (int cls = 0; cls < 2; ++cls) {
+  const char* class_names[kClasses] = {"row", "cone", "whole_arm"};
+  for (int cls = 0; cls < kClasses; ++cls) {
     const std::vector<Scored>& items = pools[cls].items();
     for (std::size_t i = 0; i < std::min<std::size_t>(3, items.size()); ++i) describe(items[i]);
     std::printf("METRIC budget_search_worst_work_%s %ld\n", class_names[cls],

@@ -211,8 +211,7 @@ bool replayPack(File f, Totals& t) {
   tgt::visitConfig(reader, g_cfg, g_traj);
   LWR_TT_CHECK(!reader.overrun && reader.n == n_config);  // same field list on both sides
   LWR_TT_CHECK(lwr::ok(g_ctrl.configure(g_cfg, g_traj)));
-  tgt::WorkProbeRecorder::instance().setClass(
-      lwr::control::isConeVariant(g_cfg.energy.variant) ? 1 : 0);
+  tgt::WorkProbeRecorder::instance().setClass(tgt::certificateClass(g_cfg));
   tgt::ReplayTick tick;
   std::uint64_t pack_max = 0;
   const std::uint64_t max_before = t.max_instructions;
@@ -372,11 +371,27 @@ int replayTrace(File f, const Args& a) {
 
 // The terms of the certified tick bound, term by term, and its checks (M7 image).
 [[maybe_unused]] void reportCertificate() {
-  const char* names[2] = {"row", "cone"};
-  const std::uint64_t limits[2] = {kCertifiedBoundLimit, kBudgetInstructions};
+  // The whole-arm class is held to the step budget only (its link pairs do not fit half of
+  // the tick yet: docs/targets.md §4).
+  const char* names[tgt::kCertificateClasses] = {"row", "cone", "whole_arm"};
+  const char* titles[tgt::kCertificateClasses] = {"signed energy row or none", "cone variants",
+                                                  "signed energy row with the whole-arm rows"};
+  const std::uint64_t limits[tgt::kCertificateClasses] = {kCertifiedBoundLimit, kBudgetInstructions,
+                                                          kBudgetInstructions};
   tgt::UnitMaxima units;  // both classes: the same solver code
-  for (int cls = 0; cls < 2; ++cls) {
-    const tgt::CertificateTotals& c = tgt::WorkProbeRecorder::instance().totals(cls);
+  for (int cls = 0; cls < tgt::kCertificateClasses; ++cls) {
+    // The whole-arm class runs the signed row's solves (same settings and code): their head,
+    // refusal and tail are the larger of both classes', so that a term no whole-arm tick
+    // reached (a refusal) is still in its bound.
+    tgt::CertificateTotals c = tgt::WorkProbeRecorder::instance().totals(cls);
+    if (cls == tgt::kClassWholeArm) {
+      const tgt::CertificateTotals& row = tgt::WorkProbeRecorder::instance().totals(0);
+      for (int i = 0; i < tgt::kMaxSolvesPerTick; ++i) {
+        c.head_max[i] = std::max(c.head_max[i], row.head_max[i]);
+        c.refusal_max[i] = std::max(c.refusal_max[i], row.refusal_max[i]);
+        c.tail_max[i] = std::max(c.tail_max[i], row.tail_max[i]);
+      }
+    }
     for (int k = 0; k < tgt::kUnits; ++k) {
       for (int z = 0; z < tgt::kSizes; ++z) {
         units.max[k][z] = std::max(units.max[k][z], c.units.max[k][z]);
@@ -388,7 +403,7 @@ int replayTrace(File f, const Args& a) {
     if (c.ticks == 0U) continue;
     const std::uint64_t bound = tgt::certifiedBound(c, cls);
     lwr::tt::print("tick certificate, ");
-    lwr::tt::print(cls == 0 ? "signed energy row or none" : "cone variants");
+    lwr::tt::print(titles[cls]);
     lwr::tt::print(" (instructions): outside the solves ");
     lwr::tt::printUint(c.outside_max);
     const char* solve_names[2] = {" + tracking solve head ", " + retreat solve head "};

@@ -30,7 +30,7 @@ namespace tgt = lwr::targets;
 
 constexpr std::uint64_t kBudgetInstructions = 320'000;
 constexpr std::size_t kStackBudgetBytes = 16 * 1024;
-constexpr int kMaxSamples = 8192;
+constexpr int kMaxSamples = 16384;
 constexpr double kDt = 1e-3;
 
 // Static storage: the controller and its workspace do not belong on a small stack.
@@ -91,11 +91,15 @@ void measuredStep(const hal::JointStateMsg& js, const hal::ObstacleMsg& ob, doub
   }
 }
 
+// The links' energy rows (ControllerConfig::whole_arm) in the sets that turn them on.
+bool g_whole_arm = false;
+
 bool configure(const control::EnergyParams& energy, const Vec7<double>& q0) {
   g_plant.q = q0;
   g_plant.qd.setZero();
   control::ControllerConfig cfg;
   cfg.energy = energy;
+  cfg.whole_arm.enabled = g_whole_arm;
   const lwr::Status st = g_ctrl.configure(cfg, tgt::rectangleCycle(g_plant.eePose()));
   g_ctrl.reset();
   return lwr::ok(st);
@@ -149,6 +153,8 @@ void adversarialStates(int count) {
                      : variant == 1 ? control::EnergyVariant::kPointKineticCone
                      : variant == 2 ? control::EnergyVariant::kArmKineticCone
                                     : control::EnergyVariant::kSignedDirectional;
+    // The signed-row states with and without the link rows (the cones refuse them).
+    g_whole_arm = (s / 4) % 2 == 1 && energy.variant == control::EnergyVariant::kSignedDirectional;
     (void)configure(energy, tgt::randomPosture(rng, 0.5));
     // Near the limits (97% of the range) at up to full speed, towards the limit.
     Vec7<double> q = tgt::randomPosture(rng, 0.97);
@@ -175,6 +181,7 @@ void adversarialStates(int count) {
     ob.stamp_s = kDt;
     measuredStep(js, ob, kDt, "adversarial_warm", s);
   }
+  g_whole_arm = false;
 }
 
 }  // namespace
@@ -197,6 +204,11 @@ int main() {
   cone.variant = control::EnergyVariant::kArmKineticCone;
   closedLoop("arm_cone_inside", cone, 1000, Vec3<double>(0.0, 0.45, 0.0), Vec3<double>::Zero(),
              0.1);
+  // Whole-arm rows: the obstacle 0.45 m from the tool puts every link inside d_max.
+  g_whole_arm = true;
+  closedLoop("whole_arm_C_inside", tgt::scenarioEnergy('C'), 1000, Vec3<double>(0.0, 0.45, 0.0),
+             Vec3<double>::Zero(), 0.1);
+  g_whole_arm = false;
   adversarialStates(400);
 
   LWR_TT_CHECK(g_worst.bad_torques == 0);

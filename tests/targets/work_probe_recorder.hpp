@@ -18,6 +18,7 @@
 
 #include <cstdint>
 
+#include "lwr/control/controller_config.hpp"
 #include "lwr/qp/instantiations.hpp"
 #include "lwr/qp/work_meter.hpp"
 
@@ -47,6 +48,11 @@ struct UnitMaxima {
   std::uint64_t units = 0;
 };
 
+// The certificate's classes: the tick budget (qp::controllerSettings) and what runs outside
+// the solves differ between them.
+inline constexpr int kCertificateClasses = 3;
+inline constexpr int kClassWholeArm = 2;
+
 struct CertificateTotals {
   UnitMaxima units;
   std::uint64_t head_max[kMaxSolvesPerTick] = {}, tail_max[kMaxSolvesPerTick] = {};
@@ -67,8 +73,9 @@ class WorkProbeRecorder {
     instance().onEvent(unit_or_event, size, price);
   }
 
-  // Budget class of the ticks that follow (0: signed row or none, 1: cone variants).
-  void setClass(int c) { cls_ = c == 1 ? 1 : 0; }
+  // Budget class of the ticks that follow (0: signed row or none, 1: cone variants, 2: the
+  // signed row with the whole-arm rows, kCertificateClasses).
+  void setClass(int c) { cls_ = c >= 0 && c < kCertificateClasses ? c : 0; }
   void tickBegin() {
     solve_instructions_ = 0;
     solves_in_tick_ = 0;
@@ -86,7 +93,9 @@ class WorkProbeRecorder {
     keepMax(t.max_solves_in_tick, solves_in_tick_);
     keepMax(t.max_tick_work, tick_work_);
   }
-  const CertificateTotals& totals(int c) const { return t_[c == 1 ? 1 : 0]; }
+  const CertificateTotals& totals(int c) const {
+    return t_[c >= 0 && c < kCertificateClasses ? c : 0];
+  }
 
  private:
   static constexpr int kNone = -10, kHead = -11, kTail = -12, kRefusal = -13;
@@ -146,7 +155,7 @@ class WorkProbeRecorder {
     t_open_ = at;
   }
 
-  CertificateTotals t_[2];
+  CertificateTotals t_[kCertificateClasses];
   int cls_ = 0;
   int open_ = kNone, open_size_ = 0, open_price_ = 0;
   std::uint64_t t_open_ = 0, solve_begin_ = 0, solve_instructions_ = 0;
@@ -156,6 +165,12 @@ class WorkProbeRecorder {
 // The work budget of a budget class (0: the signed row or none, 1: the cone variants).
 inline std::uint64_t tickWork(int cls) {
   return static_cast<std::uint64_t>(qp::controllerSettings(cls == 1).max_work);
+}
+
+// The class of a configuration.
+inline int certificateClass(const control::ControllerConfig& cfg) {
+  if (control::isConeVariant(cfg.energy.variant)) return 1;
+  return cfg.whole_arm.enabled ? kClassWholeArm : 0;
 }
 
 // Each measured term (outside, and head, refusal, tail of each solve) may be read late by

@@ -82,10 +82,11 @@ control::ControllerConfig runConfig(const RunSpec& spec, const sim::LoadedScenar
     if (std::atoi(nr) != 0) cfg.retreat_when_infeasible = false;
   }
   // LWR_CAMPAIGN_WHOLE_ARM=1: the links' energy rows on (docs/controller.md "Whole-arm rows")
-  // in every run whose stated command timing allows them (no delay, no hold), for comparisons.
+  // in every run that allows them (no stated delay or hold, the signed energy row), for
+  // comparisons.
   if (const char* wa = std::getenv("LWR_CAMPAIGN_WHOLE_ARM")) {
     if (std::atoi(wa) != 0 && cfg.command_timing.delay_ticks == 0 &&
-        cfg.command_timing.hold_ticks == 0)
+        cfg.command_timing.hold_ticks == 0 && !control::isConeVariant(cfg.energy.variant))
       cfg.whole_arm.enabled = true;
   }
   return cfg;
