@@ -107,6 +107,7 @@ struct FuzzStats {
   std::uint64_t mode_count[6] = {0, 0, 0, 0, 0, 0};
   std::uint64_t solver_status_count[4] = {0, 0, 0, 0};
   std::uint64_t energy_applies = 0;
+  std::uint64_t arm_rows = 0;  // steps with a link's energy row in the QP (whole_arm)
   // Soft property P5 (report fields d, v, S, E_lim, m_eq finite): counted, not failed.
   std::uint64_t report_non_finite[5] = {0, 0, 0, 0, 0};
   const char* first_report_non_finite = nullptr;
@@ -199,6 +200,13 @@ class StepFuzzer {
         cfg.obstacle_position_sigma_m = in.real(-0.01, 0.1);
         cfg.obstacle_velocity_sigma_m_s = in.real(-0.1, 1.0);
         cfg.obstacle_filter_time_constant_s = in.real(-0.01, 0.5);
+      }
+      if ((b & 8u) != 0u) {  // whole-arm rows (docs/controller.md "Whole-arm rows")
+        cfg.whole_arm.enabled = true;
+        cfg.whole_arm.link_radius_m = in.real(-0.05, 0.6);
+        cfg.whole_arm.max_equivalent_mass_kg = in.real(-1.0, 1e5);
+        cfg.whole_arm.lead_decel_m_s2 = in.real(-1.0, 20.0);
+        cfg.whole_arm.lead_speed_m_s = in.real(-1.0, 5.0);
       }
     }
     if (cfg_mask & 0x08u) {
@@ -343,6 +351,7 @@ class StepFuzzer {
       if (s >= 0 && s < 4) ++stats_.solver_status_count[s];
     }
     if (rep.constraint_applies) ++stats_.energy_applies;
+    if (rep.arm_rows > 0) ++stats_.arm_rows;
     return true;
   }
 

@@ -40,11 +40,12 @@ void printStats(const lwr::fuzz::FuzzStats& st) {
   lwr::control::faultsToString(st.faults_seen, flags, sizeof flags);
   std::printf(
       "fuzz: inputs %llu, steps %llu, configure rejected %llu, max solver iterations %d "
-      "(bound %d), energy constraint applied in %llu steps\n",
+      "(bound %d), energy constraint applied in %llu steps, whole-arm rows in %llu\n",
       static_cast<unsigned long long>(st.inputs), static_cast<unsigned long long>(st.steps),
       static_cast<unsigned long long>(st.configure_rejected), st.max_iterations,
       lwr::control::QpWorkspace::kMaxIterations,
-      static_cast<unsigned long long>(st.energy_applies));
+      static_cast<unsigned long long>(st.energy_applies),
+      static_cast<unsigned long long>(st.arm_rows));
   std::printf(
       "fuzz: modes tracking %llu, best_point %llu, damped_braking %llu, hold_last_valid "
       "%llu, not_configured %llu, retreat %llu\n",
@@ -96,6 +97,7 @@ TEST(FuzzControllerStep, SeededRandomInputsKeepAllProperties) {
   const auto& st = fuzzer->stats();
   EXPECT_GT(st.mode_count[0], st.steps / 20) << "tracking mode rarely reached";
   EXPECT_GT(st.energy_applies, st.steps / 20) << "energy constraint rarely in the QP";
+  EXPECT_GT(st.arm_rows, st.steps / 1000) << "whole-arm rows rarely in the QP";
   EXPECT_GT(st.configure_rejected, 0u);
   EXPECT_NE(st.faults_seen & lwr::control::kJointStateNonFinite, 0u);
   EXPECT_NE(st.faults_seen & lwr::control::kObstacleInvalid, 0u);
