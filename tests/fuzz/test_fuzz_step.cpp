@@ -43,8 +43,7 @@ void printStats(const lwr::fuzz::FuzzStats& st) {
       "(bound %d), energy constraint applied in %llu steps, whole-arm rows in %llu\n",
       static_cast<unsigned long long>(st.inputs), static_cast<unsigned long long>(st.steps),
       static_cast<unsigned long long>(st.configure_rejected), st.max_iterations,
-      lwr::control::QpWorkspace::kMaxIterations,
-      static_cast<unsigned long long>(st.energy_applies),
+      lwr::control::QpWorkspace::kMaxIterations, static_cast<unsigned long long>(st.energy_applies),
       static_cast<unsigned long long>(st.arm_rows));
   std::printf(
       "fuzz: modes tracking %llu, best_point %llu, damped_braking %llu, hold_last_valid "
