@@ -161,10 +161,8 @@ struct ConfigReader {
   int count;
   int n = 0;
   bool overrun = false;
-  bool in_tail = false;
   bool tail_missing = false;  // the pack ended at the optional tail: its fields keep defaults
   void beginOptionalTail() {
-    in_tail = true;
     tail_missing = n == count;
   }
   double get() {
