@@ -162,9 +162,7 @@ struct ConfigReader {
   int n = 0;
   bool overrun = false;
   bool tail_missing = false;  // the pack ended at the optional tail: its fields keep defaults
-  void beginOptionalTail() {
-    tail_missing = n == count;
-  }
+  void beginOptionalTail() { tail_missing = n == count; }
   double get() {
     if (n >= count) {
       overrun = true;
