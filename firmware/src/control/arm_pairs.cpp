@@ -74,11 +74,12 @@ void leadLimit(const ArmPairParams& params, ArmPairTerm& t) {
 }
 
 // J_C, J_C M^-1, n^T Jdot_v qd, m_eq (eq. 2, 14) at C on a moving body.
+// `chain`: the tick's pointBiasChain, shared by every pair.
 Status pairMass(const ArmPairTick& tick, const ArmPairParams& params, const ArmBody& body,
-                ArmPairTerm& t) {
+                const PointBiasChain<double>& chain, ArmPairTerm& t) {
   ContactPointTerms terms;
   const Status st =
-      contactPointTerms(tick.model, tick.data, body.link, t.cp.c, t.cp.n, tick.dyn.qd_rad_s, terms);
+      contactPointTerms(tick.model, tick.data, chain, body.link, t.cp.c, t.cp.n, terms);
   if (!ok(st)) return st;
   t.J_C = terms.J_C;
   t.JC_Minv.noalias() = terms.J_C * tick.dyn.Minv;
@@ -180,6 +181,11 @@ Status computeArmPairTerms(const ArmPairTick& tick, const ArmPairParams& params,
     return Status::kOutOfRange;
   const int used = usedPrimitives(tick.obstacles);
   Status first_error = Status::kOk;
+  // Jdot_v qd of every pair's point from one pass along the chain (computed at the first
+  // pair that needs it).
+  PointBiasChain<double> chain;
+  Status chain_status = Status::kOk;
+  bool chain_done = false;
   for (int k = 0; k < kNumArmBodies; ++k) {
     const ArmBody& body = tick.bodies.body[static_cast<std::size_t>(k)];
     for (int j = 0; j < kMaxObstaclePrimitives; ++j) {
@@ -195,7 +201,13 @@ Status computeArmPairTerms(const ArmPairTick& tick, const ArmPairParams& params,
       t.body = static_cast<std::uint8_t>(k);
       t.primitive = static_cast<std::uint8_t>(j);
       Status st = pairGeometry(tick, params, body, prim, t);
-      if (ok(st) && t.limit.applies && armBodyMoves(body)) st = pairMass(tick, params, body, t);
+      if (ok(st) && t.limit.applies && armBodyMoves(body)) {
+        if (!chain_done) {
+          chain_status = pointBiasChain(tick.model, tick.data, tick.dyn.qd_rad_s, chain);
+          chain_done = true;
+        }
+        st = ok(chain_status) ? pairMass(tick, params, body, chain, t) : chain_status;
+      }
       if (!ok(st)) {
         t.evaluated = false;
         if (ok(first_error)) first_error = st;
@@ -214,20 +226,25 @@ Status computeArmPairTerms(const ArmPairTick& tick, const ArmPairParams& params,
 void selectEnergyRows(ArmPairTerms& terms) {
   EnergyRowSelection& s = terms.selection;
   s = EnergyRowSelection{};
-  std::array<bool, kNumArmPairs> taken{};
-  for (const ArmPairTerm& t : terms.pair)
-    if (t.needs_row) ++s.needing;
+  // The pairs that need a row, in index order (the scan below then breaks ties between
+  // equal margins by the lower index, as over all pairs).
+  std::array<std::uint8_t, kNumArmPairs> needing{};
+  for (int i = 0; i < kNumArmPairs; ++i)
+    if (terms.pair[static_cast<std::size_t>(i)].needs_row)
+      needing[static_cast<std::size_t>(s.needing++)] = static_cast<std::uint8_t>(i);
   s.overflow = s.needing > kMaxEnergyRows;
   const int rows = s.needing < kMaxEnergyRows ? s.needing : kMaxEnergyRows;
+  std::array<bool, kNumArmPairs> taken{};
   for (int r = 0; r < rows; ++r) {  // partial selection sort: the smallest margins first
     int best = -1;
-    for (int i = 0; i < kNumArmPairs; ++i) {
-      const ArmPairTerm& t = terms.pair[static_cast<std::size_t>(i)];
-      if (!t.needs_row || taken[static_cast<std::size_t>(i)]) continue;
-      if (best < 0 || t.margin_J < terms.pair[static_cast<std::size_t>(best)].margin_J) best = i;
+    for (int k = 0; k < s.needing; ++k) {
+      if (taken[static_cast<std::size_t>(k)]) continue;
+      const double margin_J = terms.pair[needing[static_cast<std::size_t>(k)]].margin_J;
+      if (best < 0 || margin_J < terms.pair[needing[static_cast<std::size_t>(best)]].margin_J)
+        best = k;
     }
     taken[static_cast<std::size_t>(best)] = true;
-    s.pair[static_cast<std::size_t>(r)] = static_cast<std::uint8_t>(best);
+    s.pair[static_cast<std::size_t>(r)] = needing[static_cast<std::size_t>(best)];
     s.count = r + 1;
   }
 }

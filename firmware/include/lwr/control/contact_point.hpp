@@ -48,9 +48,10 @@ struct ContactPointTerms {
 // point or velocity); `out` is then unspecified. m_eq failing is not an error: m_eq_ok
 // says whether it is defined, the caller picks its fallback (a huge mass in the
 // controller, zero in a plant meter).
+// `chain`: pointBiasChain at the tick's qd (one per tick, shared by every point).
 [[nodiscard]] inline Status contactPointTerms(const Model<double>& model, const Data<double>& data,
-                                              int body, const Vec3<double>& c_m,
-                                              const Vec3<double>& n, const Vec7<double>& qd,
+                                              const PointBiasChain<double>& chain, int body,
+                                              const Vec3<double>& c_m, const Vec3<double>& n,
                                               ContactPointTerms& out) {
   if (body < 0 || body > kDof) return Status::kInvalidArgument;
   const Pose<double>& X = data.body_pose[body];
@@ -59,7 +60,7 @@ struct ContactPointTerms {
   Vec6<double> jdqd6 = Vec6<double>::Zero();
   Status st = pointJacobian(model, data, body, out.c_body_m, J6);
   if (!ok(st)) return st;
-  st = pointJdotQdot(model, data, body, out.c_body_m, qd, jdqd6);
+  st = pointJdotQdot(data, chain, body, out.c_body_m, jdqd6);
   if (!ok(st)) return st;
   out.J_v = J6.topRows<3>();
   out.J_C = n.transpose() * out.J_v;
@@ -68,6 +69,19 @@ struct ContactPointTerms {
   out.m_eq_ok = ok(equivalentMass(data, out.J_C, out.m_eq_kg));
   if (!out.m_eq_ok) out.m_eq_kg = 0.0;
   return Status::kOk;
+}
+
+// The same for one point at qd (its own pointBiasChain).
+[[nodiscard]] inline Status contactPointTerms(const Model<double>& model, const Data<double>& data,
+                                              int body, const Vec3<double>& c_m,
+                                              const Vec3<double>& n, const Vec7<double>& qd,
+                                              ContactPointTerms& out) {
+  if (body < 0 || body > kDof) return Status::kInvalidArgument;
+  if (!c_m.allFinite()) return Status::kNonFiniteInput;
+  PointBiasChain<double> chain;
+  const Status st = pointBiasChain(model, data, qd, chain);
+  if (!ok(st)) return st;
+  return contactPointTerms(model, data, chain, body, c_m, n, out);
 }
 
 // The whole chain for one body: its capsule -> closest points to the obstacle (n_fallback

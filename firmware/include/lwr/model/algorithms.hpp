@@ -313,33 +313,65 @@ template <typename S>
   return Status::kOk;
 }
 
-// J̇ q̇ (linear first, base frame) of the point p_body on body `body`: the classical
-// acceleration of that point and the angular acceleration of the body for q̈ = 0.
+// The classical recursion of pointJdotQdot below, carried once along the whole chain:
+// for every body k (0..7) the angular velocity w_k, the angular acceleration wd_k and the
+// acceleration a_k of its origin for q̈ = 0. Several points on several bodies in one tick
+// (the whole-arm pairs) then cost O(1) each instead of O(k).
+template <typename S>
+struct PointBiasChain {
+  Vec3<S> w[kNumBodies], wd[kNumBodies], a[kNumBodies];
+};
+
 // Needs forwardKinematics. Deliberately a separate, classical (non-spatial) recursion
 // from the one in updateModel, so each checks the other:
 //   w_{j+1} = w_j + z_j q̇_j,  ẇ_{j+1} = ẇ_j + w_j x z_j q̇_j   (ż_j = w_j x z_j),
 //   a_{j+1} = a_j + ẇ_j x r_j + w_j x (w_j x r_j),  r_j = o_{j+1} - o_j (fixed in body j).
 template <typename S>
-[[nodiscard]] Status pointJdotQdot(const Model<S>& model, const Data<S>& data, int body,
-                                   const NoDeduce<Vec3<S>>& p_body, const NoDeduce<Vec7<S>>& qd,
-                                   NoDeduce<Vec6<S>>& out) {
-  if (body < 0 || body > kDof) return Status::kInvalidArgument;
-  if (!detail::allFinite(p_body)) return Status::kNonFiniteInput;
+[[nodiscard]] Status pointBiasChain(const Model<S>& model, const Data<S>& data,
+                                    const NoDeduce<Vec7<S>>& qd, PointBiasChain<S>& out) {
   const Status st = detail::checkVelocities(model, qd);
   if (!ok(st)) return st;
   Vec3<S> w = Vec3<S>::Zero(), wd = Vec3<S>::Zero(), a = Vec3<S>::Zero();
-  for (int j = 0; j < body; ++j) {
+  for (int j = 0; j <= kDof; ++j) {
+    out.w[j] = w;
+    out.wd[j] = wd;
+    out.a[j] = a;
+    if (j == kDof) break;
     const Vec3<S> r = data.body_pose[j + 1].p - data.body_pose[j].p;
     a += wd.cross(r) + w.cross(w.cross(r));
     const Vec3<S> zq = data.axis_w[j] * qd(j);
     wd += w.cross(zq);
     w += zq;
   }
-  const Pose<S>& X = data.body_pose[body];
-  const Vec3<S> r = X.R * p_body;
-  out.template head<3>() = a + wd.cross(r) + w.cross(w.cross(r));
+  return Status::kOk;
+}
+
+// J̇ q̇ (linear first, base frame) of the point p_body on body `body` from the chain: the
+// classical acceleration of that point and the angular acceleration of the body for q̈ = 0.
+template <typename S>
+[[nodiscard]] Status pointJdotQdot(const Data<S>& data, const PointBiasChain<S>& chain, int body,
+                                   const NoDeduce<Vec3<S>>& p_body, NoDeduce<Vec6<S>>& out) {
+  if (body < 0 || body > kDof) return Status::kInvalidArgument;
+  if (!detail::allFinite(p_body)) return Status::kNonFiniteInput;
+  const Vec3<S>& w = chain.w[body];
+  const Vec3<S>& wd = chain.wd[body];
+  const Vec3<S> r = data.body_pose[body].R * p_body;
+  out.template head<3>() = chain.a[body] + wd.cross(r) + w.cross(w.cross(r));
   out.template tail<3>() = wd;
   return Status::kOk;
+}
+
+// J̇ q̇ of one point (pointBiasChain, then the point). Needs forwardKinematics.
+template <typename S>
+[[nodiscard]] Status pointJdotQdot(const Model<S>& model, const Data<S>& data, int body,
+                                   const NoDeduce<Vec3<S>>& p_body, const NoDeduce<Vec7<S>>& qd,
+                                   NoDeduce<Vec6<S>>& out) {
+  if (body < 0 || body > kDof) return Status::kInvalidArgument;
+  if (!detail::allFinite(p_body)) return Status::kNonFiniteInput;
+  PointBiasChain<S> chain;
+  const Status st = pointBiasChain(model, data, qd, chain);
+  if (!ok(st)) return st;
+  return pointJdotQdot(data, chain, body, p_body, out);
 }
 
 namespace detail {
