@@ -94,8 +94,10 @@ if(LWR_PLATFORM STREQUAL "cortex_m7")
 endif()
 
 # Replay equivalence against the simulator's traces: scenario C for 6.0 s (the energy
-# constraint binds from ~2.9 s: the move towards the obstacle) and the whole 6.2 s of
-# scenario E (binding from ~3.0 s, stop at d_safe at ~3.7 s, then held there). A replay
+# constraint binds from ~2.9 s: the move towards the obstacle), the whole 6.2 s of
+# scenario E (binding from ~3.0 s, stop at d_safe at ~3.7 s, then held there) and
+# scenario F for 6.0 s (the person walks in from ~3 s; the whole-arm rows put 4 or more
+# energy rows into the QP on ~2 000 of its ticks). A replay
 # starts at t = 0 because the controller's state depends on the whole history.
 # The host build records the traces (lwr_sim --replay), packs them with the scenario's
 # controller configuration (replay_pack) and replays them bit for bit; the cross builds
@@ -106,12 +108,15 @@ endif()
 set(LWR_REPLAY_DIR ${LWR_ROOT}/build/host/replay CACHE PATH "Replay packs written by the host build")
 lwr_option_required_in_ci(LWR_REPLAY_REQUIRED
   "A missing replay pack fails target_replay_* (else: skipped)")
-set(_lwr_replay_scenarios C E)
+set(_lwr_replay_scenarios C E F)
 set(_lwr_replay_duration_C 6.0)
 set(_lwr_replay_duration_E 6.2)
-# Coverage required of each replay (replay_on_target.cpp): binding ticks, E stops at d_safe.
+set(_lwr_replay_duration_F 6.0)
+# Coverage required of each replay (replay_on_target.cpp): binding ticks, E stops at d_safe,
+# F has ticks with >= 4 energy rows in the QP.
 set(_lwr_replay_args_C 500)
 set(_lwr_replay_args_E 500 stop)
+set(_lwr_replay_args_F 500 1500)
 if(LWR_PLATFORM STREQUAL "host")
   add_executable(replay_pack replay_pack.cpp)
   target_link_libraries(replay_pack PRIVATE lwr::sim)

@@ -5,12 +5,14 @@
 // arithmetic). On the Cortex-M7 image every step is also counted (QEMU -icount:
 // instructions) against the 320 000 budget.
 //
-//   target_replay PACK [MIN_BINDING_TICKS [stop]]
+//   target_replay PACK [MIN_BINDING_TICKS [stop | MIN_FOUR_ROW_TICKS]]
 //     A simulator trace (replay_pack.cpp). Coverage of the window (the replay must
 //     exercise the energy constraint): at least MIN_BINDING_TICKS ticks where the energy
 //     constraint binds at the applied torque (StepReport::constraint_binding, eq. 10/14),
-//     and with "stop" the end-effector comes to rest at d_safe (min d within
-//     [d_safe - 2 mm, d_safe + 5 mm], the scenario E stop).
+//     with "stop" the end-effector comes to rest at d_safe (min d within
+//     [d_safe - 2 mm, d_safe + 5 mm], the scenario E stop), and with a number at least
+//     that many ticks with 4 or more energy rows in the QP (the tool's and the links',
+//     docs/controller.md "Whole-arm rows": scenario F).
 //   target_replay BUNDLE [budget | equivalence | certificate]
 //     Many short sequences, each with its own configuration (replay_format.hpp "bundle",
 //     written by budget_search.cpp): the controller is configured afresh for each. With
@@ -21,7 +23,8 @@
 //     its limit (160 000 instructions for the signed energy row, 320 000 for the cones)
 //     or a step exceeds its bound.
 // The M7 image reports instructions worst/median/p99 over all ticks (and over the binding
-// ticks). Exit 77 = pack missing (CTest: skipped, or failed when configured with CI=true).
+// ticks and the ticks with 4 or more energy rows). Exit 77 = pack missing (CTest: skipped, or
+// failed when configured with CI=true).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -58,6 +61,8 @@ lwr::control::StepReport g_report;
 double g_config[tgt::kMaxConfigDoubles];
 double g_record[tgt::kReplayFields];
 [[maybe_unused]] std::uint32_t g_samples[kMaxSamples];
+[[maybe_unused]] std::uint32_t g_four_row_samples[kMaxSamples];
+constexpr int kFourRows = 4;
 [[maybe_unused]] std::uint32_t g_binding_samples[kMaxSamples];
 [[maybe_unused]] std::uint32_t g_pack_max[kMaxPacks];  // worst step of each pack of a bundle
 
@@ -99,13 +104,15 @@ struct Totals {
   std::uint32_t worst_tick = 0, status_mismatch = 0, fault_mismatch = 0, bitwise_equal = 0;
   std::uint32_t torque_mismatch = 0;  // ticks beyond kRelTolerance
   std::uint32_t binding_ticks = 0, applies_ticks = 0;
+  std::uint32_t four_row_ticks = 0;  // >= kFourRows energy rows in the QP
   double min_d_m = 1e300;
   std::uint32_t min_d_tick = 0;
   std::uint32_t first_mismatch_tick = 0xFFFFFFFFU;
   std::uint64_t max_instructions = 0, max_binding_instructions = 0;
+  std::uint64_t max_four_row_instructions = 0;
   std::uint32_t max_instructions_tick = 0;
   std::uint32_t over_budget_ticks = 0;
-  int samples = 0, binding_samples = 0;
+  int samples = 0, binding_samples = 0, four_row_samples = 0;
   int packs = 0;
   std::uint32_t worst_pack = 0;
   int printed_mismatches = 0;
@@ -154,6 +161,12 @@ std::uint64_t countedStep(const tgt::ReplayTick& tick, [[maybe_unused]] std::uin
 #endif
 }
 
+// Energy rows in this tick's QP: the tool's (eq. 14) and the links' (docs/controller.md
+// "Whole-arm rows").
+int energyRows(const lwr::control::StepReport& r) {
+  return (r.constraint_applies ? 1 : 0) + r.arm_rows;
+}
+
 [[maybe_unused]] void recordInstructions(std::uint64_t n, Totals& t) {
   if (n > t.max_instructions) {
     t.max_instructions = n;
@@ -167,11 +180,18 @@ std::uint64_t countedStep(const tgt::ReplayTick& tick, [[maybe_unused]] std::uin
       g_binding_samples[t.binding_samples++] = static_cast<std::uint32_t>(n);
     }
   }
+  if (energyRows(g_report) >= kFourRows) {
+    t.max_four_row_instructions = std::max(t.max_four_row_instructions, n);
+    if (t.four_row_samples < kMaxSamples) {
+      g_four_row_samples[t.four_row_samples++] = static_cast<std::uint32_t>(n);
+    }
+  }
 }
 
 void compareTick(const tgt::ReplayTick& tick, Totals& t) {
   t.binding_ticks += g_report.constraint_binding ? 1U : 0U;
   t.applies_ticks += g_report.constraint_applies ? 1U : 0U;
+  t.four_row_ticks += energyRows(g_report) >= kFourRows ? 1U : 0U;
   if (g_report.obstacle_known && g_report.d_m < t.min_d_m) {
     t.min_d_m = g_report.d_m;
     t.min_d_tick = t.ticks;
@@ -245,6 +265,7 @@ void reportTotals(const Totals& t) {
   }
   lwr::tt::metricUint("replay_constraint_applies_ticks", t.applies_ticks);
   lwr::tt::metricUint("replay_constraint_binding_ticks", t.binding_ticks);
+  lwr::tt::metricUint("replay_four_energy_row_ticks", t.four_row_ticks);
   lwr::tt::metric("replay_min_distance_m", t.min_d_m);
   lwr::tt::metricUint("replay_min_distance_tick", t.min_d_tick);
 }
@@ -271,6 +292,12 @@ void reportTotals(const Totals& t) {
     lwr::tt::metricUint("replay_binding_step_instructions_max", t.max_binding_instructions);
     lwr::tt::metricUint("replay_binding_step_instructions_median",
                         g_binding_samples[t.binding_samples / 2]);
+  }
+  if (t.four_row_samples > 0) {
+    std::sort(g_four_row_samples, g_four_row_samples + t.four_row_samples);
+    lwr::tt::metricUint("replay_four_row_step_instructions_max", t.max_four_row_instructions);
+    lwr::tt::metricUint("replay_four_row_step_instructions_median",
+                        g_four_row_samples[t.four_row_samples / 2]);
   }
 }
 
@@ -320,8 +347,9 @@ void checkEquivalence(const Totals& t) {
 int replayTrace(File f, const Args& a) {
   const int min_binding = a.words[0] != nullptr ? parseCount(a.words[0]) : 0;
   const bool require_stop = a.words[1] != nullptr && std::strcmp(a.words[1], "stop") == 0;
-  if (min_binding < 0 || (a.words[1] != nullptr && !require_stop)) {
-    lwr::tt::print("usage: target_replay PACK [MIN_BINDING_TICKS [stop]]\n");
+  const int min_four_row = a.words[1] != nullptr && !require_stop ? parseCount(a.words[1]) : 0;
+  if (min_binding < 0 || min_four_row < 0) {
+    lwr::tt::print("usage: target_replay PACK [MIN_BINDING_TICKS [stop | MIN_FOUR_ROW_TICKS]]\n");
     closePack(f);
     return 2;
   }
@@ -330,6 +358,7 @@ int replayTrace(File f, const Args& a) {
   closePack(f);
   reportTotals(t);
   LWR_TT_CHECK(t.binding_ticks >= static_cast<std::uint32_t>(min_binding));
+  LWR_TT_CHECK(t.four_row_ticks >= static_cast<std::uint32_t>(min_four_row));
   if (require_stop) {  // scenario E: stops at d_safe, never inside it (beyond 2 mm)
     LWR_TT_CHECK(t.min_d_m <= g_cfg.energy.d_safe_m + 0.005);
     LWR_TT_CHECK(t.min_d_m >= g_cfg.energy.d_safe_m - 0.002);
@@ -517,7 +546,9 @@ void lwr::qp::workProbe(int unit_or_event, int size, int price) {
 int main(int argc, char** argv) {
   const Args a = readArgs(argc, argv);
   if (a.path == nullptr || a.path[0] == '\0') {
-    lwr::tt::print("usage: target_replay PACK [MIN_BINDING_TICKS [stop]] | BUNDLE [budget]\n");
+    lwr::tt::print(
+        "usage: target_replay PACK [MIN_BINDING_TICKS [stop | MIN_FOUR_ROW_TICKS]] | BUNDLE "
+        "[budget]\n");
     return 2;
   }
   File f;

@@ -11,8 +11,9 @@
 //
 // Prints, in microseconds, the per-tick minima's median, p90, p99, p99.9 and maximum for
 // warm and cold, the ratios max / median and cold / warm at each percentile, and the same
-// over the ticks where the energy constraint binds. Timings are reported, never pass/fail
-// (docs/targets.md §4 "Host tick timing").
+// over the ticks where the energy constraint binds and over the ticks with 4 or more energy
+// rows in the QP (the tool's and the links': the whole-arm rows of scenario F). Timings are
+// reported, never pass/fail (docs/targets.md §4 "Host tick timing").
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -76,6 +77,7 @@ int parseOptions(int argc, char** argv, Options& o) {
 
 struct TickTimes {
   std::vector<double> warm_us, cold_us, warm_binding_us, cold_binding_us;
+  std::vector<double> warm_four_row_us, cold_four_row_us;  // >= 4 energy rows in the QP
   long torque_mismatches = 0;  // a timed copy or the advancing run differs
 };
 
@@ -159,12 +161,17 @@ int main(int argc, char** argv) {
       t.warm_binding_us.push_back(warm);
       t.cold_binding_us.push_back(cold);
     }
+    if ((report.constraint_applies ? 1 : 0) + report.arm_rows >= 4) {
+      t.warm_four_row_us.push_back(warm);
+      t.cold_four_row_us.push_back(cold);
+    }
   }
   std::printf("%s: %zu ticks, minimum of %d runs per tick, microseconds\n", o.pack, n, o.repeats);
   std::printf("%-16s %7s %8s %8s %8s %8s %8s\n", "ticks", "n", "median", "p90", "p99", "p99.9",
               "max");
   printRow("all", t.warm_us, t.cold_us);
   printRow("binding", t.warm_binding_us, t.cold_binding_us);
+  printRow(">=4 energy rows", t.warm_four_row_us, t.cold_four_row_us);
   std::printf("ticks that differ from the pack: %ld\n", t.torque_mismatches);
   return t.torque_mismatches == 0 ? 0 : 1;
 }
