@@ -152,3 +152,44 @@ TEST(ObstacleGeometry, BoxDistanceValueIsBoxSignedDistanceBitForBit) {
   EXPECT_GT(inside, 100);
   EXPECT_GT(outside, 100);
 }
+
+// closestOnSegmentToBox against a dense sampling of the signed distance along the segment
+// (the sampled minimum can only over-estimate; its resolution bounds the excess): segments
+// outside, through and inside boxes, parallel to faces (components of b - a exactly zero),
+// ending on a face plane, and points (a = b).
+TEST(ObstacleGeometry, BoxMinimumAlongTheSegmentMatchesDenseSampling) {
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  constexpr int kSamples = 20000;
+  int outside = 0, penetrating = 0;
+  double worst_excess = 0.0;
+  for (int trial = 0; trial < 1500; ++trial) {
+    const Vec3<double> c(u(rng), u(rng), u(rng));
+    const Vec3<double> half(0.02 + 0.3 * std::fabs(u(rng)), 0.02 + 0.3 * std::fabs(u(rng)),
+                            0.02 + 0.3 * std::fabs(u(rng)));
+    Vec3<double> a = c + 0.4 * Vec3<double>(u(rng), u(rng), u(rng));
+    if (trial % 3 == 0) a = c + half.cwiseProduct(Vec3<double>(u(rng), u(rng), u(rng)));  // inside
+    Vec3<double> b = a + 0.6 * Vec3<double>(u(rng), u(rng), u(rng));
+    if (trial % 5 == 1) b(trial % 3) = a(trial % 3);  // parallel to a pair of faces
+    if (trial % 5 == 2) b((trial + 1) % 3) = c((trial + 1) % 3) + half((trial + 1) % 3);
+    if (trial % 50 == 3) b = a;
+    const double t = closestOnSegmentToBox(a, b, c, half);
+    ASSERT_GE(t, 0.0);
+    ASSERT_LE(t, 1.0);
+    const double got = boxSignedDistanceValue(c, half, Vec3<double>(a + t * (b - a)));
+    double sampled = 1e300;
+    for (int k = 0; k <= kSamples; ++k) {
+      const double s = double(k) / kSamples;
+      sampled = std::fmin(sampled, boxSignedDistanceValue(c, half, Vec3<double>(a + s * (b - a))));
+    }
+    EXPECT_LE(got, sampled + 1e-12) << "trial " << trial;
+    // The signed distance is 1-Lipschitz in space: between samples it drops by at most
+    // |b - a| / kSamples below the sampled minimum.
+    EXPECT_GE(got, sampled - (b - a).norm() / kSamples - 1e-12) << "trial " << trial;
+    worst_excess = std::fmax(worst_excess, got - sampled);
+    (sampled > 0.0 ? outside : penetrating)++;
+  }
+  EXPECT_GT(outside, 300);
+  EXPECT_GT(penetrating, 300);
+  EXPECT_LE(worst_excess, 1e-12);
+}

@@ -10,9 +10,11 @@
 // moving along -n reduces the penetration fastest). n = -grad(signed distance) at the
 // robot's core point.
 // Sphere / capsule obstacles: exact closest points between segments (Ericson, Real-Time
-// Collision Detection 5.1.9). Box: signed distance to the box is convex along the
-// robot's segment, so a golden-section search with a fixed iteration count
-// (kBoxSearchIterations, interval shrink 0.618^48 ~ 1e-10) finds the segment point.
+// Collision Detection 5.1.9). Box: the signed distance to the box is convex along the
+// robot's segment and its minimum is found exactly, in a fixed number of steps
+// (closestOnSegmentToBox): outside the box as the root of the derivative of the squared
+// distance (piecewise linear in t, at most 6 breakpoints), inside it among the crossings of
+// the 6 face distances (a one-dimensional linear programme).
 // Degenerate case: when the two cores coincide (distance < 1e-9 m) n is undefined; the
 // caller's fallback direction (e.g. last tick's n) is used and `degenerate` is set.
 #pragma once
@@ -25,7 +27,6 @@
 
 namespace lwr::control {
 
-inline constexpr int kBoxSearchIterations = 48;
 inline constexpr double kDegenerateDistance_m = 1e-9;
 
 struct CapsuleGeom {  // base frame
@@ -133,6 +134,97 @@ inline double boxSignedDistanceValue(const Vec3<double>& center, const Vec3<doub
   return qv.maxCoeff();
 }
 
+namespace detail {
+
+// Half the derivative of the squared distance from a + t u to the box, with r0 = a - centre:
+// sum_i u_i (x_i - clamp(x_i, -h_i, h_i)), x_i = r0_i + t u_i. Each term is non-decreasing in
+// t (the squared distance to a convex set is convex and C1), the sum piecewise linear.
+inline double boxDistanceSlope(const Vec3<double>& r0, const Vec3<double>& u,
+                               const Vec3<double>& half, double t) {
+  double slope = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double x = r0(i) + t * u(i);
+    const double inside = x < -half(i) ? -half(i) : (x > half(i) ? half(i) : x);
+    slope += u(i) * (x - inside);
+  }
+  return slope;
+}
+
+// The t in [0, 1] where the squared distance from a + t u to the box is smallest: 0 or 1 if
+// the slope does not change sign, else the root of the slope, linear between the sorted
+// breakpoints where a coordinate crosses a face plane (x_i = +-h_i). On a plateau (the
+// segment touching the box, or parallel to a face) the first t of it.
+inline double outsideMinimum(const Vec3<double>& r0, const Vec3<double>& u,
+                             const Vec3<double>& half) {
+  double slope_lo = boxDistanceSlope(r0, u, half, 0.0);
+  if (!(slope_lo < 0.0)) return 0.0;
+  if (!(boxDistanceSlope(r0, u, half, 1.0) > 0.0)) return 1.0;
+  double breaks[7];
+  int n = 0;
+  for (int i = 0; i < 3; ++i) {
+    if (u(i) == 0.0) continue;
+    for (const double face : {-half(i), half(i)}) {
+      const double t = (face - r0(i)) / u(i);
+      if (!(t > 0.0 && t < 1.0)) continue;
+      int k = n++;  // insertion: breaks[0..n) ascending
+      for (; k > 0 && breaks[k - 1] > t; --k) breaks[k] = breaks[k - 1];
+      breaks[k] = t;
+    }
+  }
+  breaks[n++] = 1.0;
+  double t_lo = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double slope_hi = boxDistanceSlope(r0, u, half, breaks[k]);
+    if (slope_hi >= 0.0) return t_lo + (breaks[k] - t_lo) * (-slope_lo / (slope_hi - slope_lo));
+    t_lo = breaks[k];
+    slope_lo = slope_hi;
+  }
+  return 1.0;  // not reached: the slope at 1 is > 0
+}
+
+}  // namespace detail
+
+// The point a + t (b - a) of the segment where the signed distance to the axis-aligned box
+// (centre, half extents) is smallest, t in [0, 1]. Outside the box the minimiser of the
+// squared distance (detail::outsideMinimum) is exact. If the segment reaches the box, the
+// signed distance is max over the 6 faces of s x_i(t) - h_i inside it, linear in t: its
+// minimum over [0, 1] is at 0, 1 or a crossing of two of those lines (15 pairs), so the
+// smallest value among them and the outside minimiser is the minimum (ties: the first in
+// that order). A fixed number of steps; 1 to 22 evaluations of the signed distance.
+inline double closestOnSegmentToBox(const Vec3<double>& a, const Vec3<double>& b,
+                                    const Vec3<double>& center, const Vec3<double>& half) {
+  const Vec3<double> u = b - a, r0 = a - center;
+  const double t_out = detail::outsideMinimum(r0, u, half);
+  const double d_out = boxSignedDistanceValue(center, half, Vec3<double>(a + t_out * u));
+  // Clearly outside: exact. Within rounding of the surface (an entry point of a segment
+  // through the box can evaluate to +1e-17) the segment may reach inside: the scan decides.
+  if (d_out > kDegenerateDistance_m) return t_out;
+  double best_t = t_out, best_d = d_out;
+  const auto consider = [&](double t) {
+    if (!(t >= 0.0 && t <= 1.0)) return;
+    const double d = boxSignedDistanceValue(center, half, Vec3<double>(a + t * u));
+    if (d < best_d) {
+      best_d = d;
+      best_t = t;
+    }
+  };
+  consider(0.0);
+  consider(1.0);
+  // Face line (i, s): s (r0_i + t u_i) - h_i. Two lines cross where their slopes differ.
+  for (int l = 0; l < 6; ++l) {
+    const int i = l / 2;
+    const double si = (l % 2 == 0) ? 1.0 : -1.0;
+    for (int m = l + 1; m < 6; ++m) {
+      const int j = m / 2;
+      const double sj = (m % 2 == 0) ? 1.0 : -1.0;
+      const double dslope = si * u(i) - sj * u(j);
+      if (dslope == 0.0) continue;
+      consider(((sj * r0(j) - half(j)) - (si * r0(i) - half(i))) / dslope);
+    }
+  }
+  return best_t;
+}
+
 // The end-effector capsule (in base frame) against one obstacle.
 [[nodiscard]] inline Status closestPoints(const CapsuleGeom& robot, const ObstacleGeom& obs,
                                           const Vec3<double>& n_fallback, ClosestPoints& out) {
@@ -149,32 +241,7 @@ inline double boxSignedDistanceValue(const Vec3<double>& center, const Vec3<doub
 
   if (obs.shape == hal::ObstacleShape::kBox) {
     const Vec3<double> ab = robot.b - robot.a;
-    auto sd = [&](double t) {
-      return boxSignedDistanceValue(obs.p0, obs.half_extents_m, Vec3<double>(robot.a + t * ab));
-    };
-    // Golden-section search for the minimum of the convex function sd(t), t in [0, 1].
-    constexpr double kInvPhi = 0.6180339887498949;
-    double lo = 0.0, hi = 1.0;
-    double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
-    double f1 = sd(x1), f2 = sd(x2);
-    for (int it = 0; it < kBoxSearchIterations; ++it) {
-      if (f1 <= f2) {
-        hi = x2;
-        x2 = x1;
-        f2 = f1;
-        x1 = hi - kInvPhi * (hi - lo);
-        f1 = sd(x1);
-      } else {
-        lo = x1;
-        x1 = x2;
-        f1 = f2;
-        x2 = lo + kInvPhi * (hi - lo);
-        f2 = sd(x2);
-      }
-    }
-    double t = 0.5 * (lo + hi);
-    if (sd(0.0) <= sd(t)) t = 0.0;  // the ends are candidates too (plateaus, ties)
-    if (sd(1.0) < sd(t)) t = 1.0;
+    const double t = closestOnSegmentToBox(robot.a, robot.b, obs.p0, obs.half_extents_m);
     out.core = robot.a + t * ab;
     Vec3<double> surface, outward;
     const double sdist = boxSignedDistance(obs.p0, obs.half_extents_m, out.core, surface, outward);
