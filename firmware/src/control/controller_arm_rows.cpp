@@ -56,23 +56,24 @@ void summarise(const ArmPairTerms& terms, ArmRowsTrace& trace) {
 // With the obstacle filter on, n is uncertain: |n_true - n| <= delta (obstacleNormalBound,
 // as for the tool's row in boundNormalUncertainty). The link's own velocity along n_true is
 // then at most v + delta |J_v qd|, and 1/m_eq' >= n^T G n - 2 delta |G n|, G = J_v M^-1 J_v^T.
+// G n = J_v (J_C M^-1)^T with J_C = n^T J_v and M^-1 symmetric: the pair's J_C M^-1 is reused.
 // False: J_v could not be formed (the row is then not trusted).
 bool Controller::robustLinkContact(const TickDynamics& dyn, const ArmPairTerm& t,
                                    EnergyContact& c) const {
   const ArmBody& body = arm_bodies_.body[t.body];
-  ContactPointTerms terms;
-  if (!ok(contactPointTerms(model_, data_, body.link, t.cp.c, t.cp.n, dyn.qd_rad_s, terms)))
-    return false;
+  Mat6x7<double> J6;
+  if (!ok(pointJacobian(model_, data_, body.link, t.c_body_m, J6))) return false;
+  const Mat3x7<double> J_v = J6.topRows<3>();
   const double core_m = t.cp.d_m + body.capsule.radius_m + obstacle_.geometry().radius_m;
   const double delta = obstacleNormalBound(core_m, perpendicularErrorBound(obstacle_.filter()));
-  const Vec3<double> Gn = terms.J_v * (dyn.Minv * terms.J_v.transpose()) * t.cp.n;
+  const Vec3<double> Gn = J_v * t.JC_Minv.transpose();
   const double inv_m = t.cp.n.dot(Gn) - 2.0 * delta * Gn.norm();
   const double unknown_kg = std::fmax(0.0, cfg_.payload_max_kg - dyn.payload_in_M_kg);
   const double m_robust_kg =
       inv_m > 1e-9 ? payloadMassBound(1.0 / inv_m, t.JC_Minv, dyn.J_ee.topRows<3>(), unknown_kg)
                    : kUnboundedMass_kg;
   c.m_eq_kg = std::fmax(c.m_eq_kg, m_robust_kg);
-  c.normal_uncertainty_speed_m_s = delta * (terms.J_v * dyn.qd_rad_s).norm();
+  c.normal_uncertainty_speed_m_s = delta * (J_v * dyn.qd_rad_s).norm();
   return std::isfinite(c.m_eq_kg) && std::isfinite(c.normal_uncertainty_speed_m_s);
 }
 
