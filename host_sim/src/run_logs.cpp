@@ -16,7 +16,7 @@ CsvLog::CsvLog(const std::string& path, const PlantProbe& probe) : file_(path), 
                "constraint_binding,predicted_S,arm_kinetic_energy,active_bounds,active_rows,"
                "active_cones,solver_status,iterations,mode,faults,contact_force,contact_points,"
                "segment,obs_x,obs_y,obs_z,c_x,c_y,c_z,n_x,n_y,n_z,obs_radius,arm_rows,"
-               "arm_rows_binding,arm_min_d,arm_max_excess,arm_critical_body\n");
+               "arm_rows_binding,arm_min_d,arm_max_excess,arm_critical_body,solver_work\n");
   file_.endLine();
 }
 
@@ -50,8 +50,10 @@ void CsvLog::afterAdvance(const TickView& tick) {
   for (int i = 0; i < 3; ++i) std::fprintf(f, ",%.6g", geo ? rep.n(i) : nan);
   std::fprintf(f, ",%.6g", tick.obstacle.radius_m);
   // The whole-arm rows (docs/controller.md "Whole-arm rows"); nan / -1 when not computed.
-  std::fprintf(f, ",%d,%d,%.6g,%.9g,%d\n", rep.arm_rows, rep.arm_rows_binding, rep.arm_min_d_m,
+  std::fprintf(f, ",%d,%d,%.6g,%.9g,%d", rep.arm_rows, rep.arm_rows_binding, rep.arm_min_d_m,
                rep.arm_max_excess_J, rep.arm_critical_body);
+  // The solves' priced work (qp/work_meter.hpp), against the tick's work budget.
+  std::fprintf(f, ",%d\n", rep.solver_work);
   file_.endLine();
 }
 
