@@ -457,26 +457,28 @@ int replayTrace(File f, const Args& a) {
     lwr::tt::print(" over ");
     lwr::tt::printUint(c.ticks);
     lwr::tt::print(" ticks\n");
-    const unsigned long long values[13] = {c.outside_max, c.head_max[0],      c.refusal_max[0],
-                                           c.tail_max[0], c.head_max[1],      c.refusal_max[1],
-                                           c.tail_max[1], tgt::tickWork(cls), bound,
-                                           c.worst_step,  c.worst_step_tick,  c.max_tick_work,
-                                           c.ticks};
-    const char* fields[13] = {"outside_max",
-                              "tracking_head_max",
-                              "tracking_refusal_max",
-                              "tracking_tail_max",
-                              "retreat_head_max",
-                              "retreat_refusal_max",
-                              "retreat_tail_max",
-                              "tick_work",
-                              "bound",
-                              "measured_worst_step",
-                              "measured_worst_step_tick",
-                              "max_tick_work_charged",
-                              "ticks"};
+    constexpr int kFields = 14;
+    const unsigned long long values[kFields] = {c.outside_max, c.head_max[0],      c.refusal_max[0],
+                                                c.tail_max[0], c.head_max[1],      c.refusal_max[1],
+                                                c.tail_max[1], tgt::tickWork(cls), bound,
+                                                c.worst_step,  c.worst_step_tick,  c.max_tick_work,
+                                                c.ticks,       c.outside_max_tick};
+    const char* fields[kFields] = {"outside_max",
+                                   "tracking_head_max",
+                                   "tracking_refusal_max",
+                                   "tracking_tail_max",
+                                   "retreat_head_max",
+                                   "retreat_refusal_max",
+                                   "retreat_tail_max",
+                                   "tick_work",
+                                   "bound",
+                                   "measured_worst_step",
+                                   "measured_worst_step_tick",
+                                   "max_tick_work_charged",
+                                   "ticks",
+                                   "outside_max_tick"};
     char name[64];
-    for (int v = 0; v < 13; ++v) {
+    for (int v = 0; v < kFields; ++v) {
       int n = 0;
       for (const char* q = "cert_"; *q != '\0';) name[n++] = *q++;
       for (const char* q = names[cls]; *q != '\0';) name[n++] = *q++;

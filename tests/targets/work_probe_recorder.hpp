@@ -57,7 +57,7 @@ struct CertificateTotals {
   UnitMaxima units;
   std::uint64_t head_max[kMaxSolvesPerTick] = {}, tail_max[kMaxSolvesPerTick] = {};
   std::uint64_t refusal_max[kMaxSolvesPerTick] = {};
-  std::uint64_t outside_max = 0, worst_step = 0, worst_step_tick = 0;
+  std::uint64_t outside_max = 0, outside_max_tick = 0, worst_step = 0, worst_step_tick = 0;
   std::uint64_t solves = 0, max_solves_in_tick = 0;
   std::uint64_t max_tick_work = 0;  // charged prices of one tick, both solves
   std::uint64_t ticks = 0;
@@ -87,6 +87,7 @@ class WorkProbeRecorder {
     t.ticks += 1;
     const std::uint64_t outside =
         step_instructions > solve_instructions_ ? step_instructions - solve_instructions_ : 0;
+    if (outside > t.outside_max) t.outside_max_tick = global_tick;
     keepMax(t.outside_max, outside);
     if (step_instructions > t.worst_step) t.worst_step_tick = global_tick;
     keepMax(t.worst_step, step_instructions);
@@ -162,7 +163,8 @@ class WorkProbeRecorder {
   std::uint64_t solves_in_tick_ = 0, tick_work_ = 0;
 };
 
-// The work budget of a budget class (0: the signed row or none, 1: the cone variants).
+// The work budget of a budget class (0: the signed row or none, 1: the cone variants; 2, the
+// signed row with the whole-arm rows, has the signed row's).
 inline std::uint64_t tickWork(int cls) {
   return static_cast<std::uint64_t>(qp::controllerSettings(cls == 1).max_work);
 }
