@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <random>
 
 #include "controller_fixture.hpp"
@@ -238,3 +239,28 @@ TEST_F(Retreat, NonFiniteAndHugeObstacleDataNeverGiveANonFiniteTorque) {
 }
 
 }  // namespace
+
+// configure() starts the controller afresh: a controller that has retreated before gives, bit
+// for bit, the torque, status word and fault flags of a new one (the retreat QP's warm start
+// included). Replay bundles rely on it: each pack is configured afresh and must replay the
+// same alone as after the packs before it.
+TEST_F(Retreat, ReconfiguredControllerRetreatsAsANewOne) {
+  std::mt19937 rng(20261225);
+  static Controller reused;  // static: a Controller is large
+  int retreats = 0;
+  for (int tried = 0; tried < 2000 && retreats < 100; ++tried) {
+    const Case c = randomCase(rng);
+    StepReport rep_reused, rep_new;
+    hal::TorqueCommandMsg cmd_reused, cmd_new;
+    stepCase(c, reused, rep_reused, cmd_reused);
+    static Controller fresh;
+    fresh = Controller{};
+    stepCase(c, fresh, rep_new, cmd_new);
+    ASSERT_EQ(std::memcmp(cmd_reused.tau_Nm.data(), cmd_new.tau_Nm.data(), sizeof(double) * 7), 0)
+        << "case " << tried;
+    ASSERT_EQ(cmd_reused.status_word, cmd_new.status_word) << "case " << tried;
+    ASSERT_EQ(cmd_reused.fault_flags, cmd_new.fault_flags) << "case " << tried;
+    retreats += rep_new.retreat_solved ? 1 : 0;
+  }
+  EXPECT_GE(retreats, 100);
+}

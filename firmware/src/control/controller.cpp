@@ -57,6 +57,10 @@ void Controller::reset() {
   qp_.problem.reset();
   qp_.solution = QpSolution{};
   qp_.workspace = QpWorkspace{};
+  // The retreat QP's too: its warm start would carry the last configuration's working set.
+  qp_.retreat_problem.reset();
+  qp_.retreat_solution = QpSolution{};
+  qp_.retreat_workspace = QpWorkspace{};
   history_ = History{};
   resetJointFreeze(joint_freeze_);
   dead_reckoning_ = DeadReckoningState{};
