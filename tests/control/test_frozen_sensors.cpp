@@ -322,7 +322,7 @@ TEST_F(FrozenSensors, StillObstacleAndSlowSensorDoNotAlarm) {
   // be told from a frozen sensor, and must not alarm.
   for (int k = 0; k < 2000; ++k) {
     tick([](hal::JointStateMsg&, hal::ObstacleMsg& o) {
-      if ((static_cast<long>(std::lround(o.stamp_s * 1e3)) / 500) % 2 == 1) o.has_velocity = false;
+      if ((std::lround(o.stamp_s * 1e3) / 500) % 2 == 1) o.has_velocity = false;
     });
     ASSERT_EQ(rep.faults & kObstacleFrozen, 0u);
     ASSERT_TRUE(rep.obstacle_fresh);

@@ -222,8 +222,12 @@ TEST(JointLimits, HeldCommandKeepsTheVelocityWithinItsLimitAfterEveryHeldTick) {
           worst_lo = std::fmax(worst_lo, -vmax - v_lo);
         }
         // tight: either the one-tick bound decides, or some held tick reaches qd_max
-        if (hi(i) < hi1(i)) EXPECT_NEAR(worst_hi, 0.0, 1e-9);
-        if (lo(i) > lo1(i)) EXPECT_NEAR(worst_lo, 0.0, 1e-9);
+        if (hi(i) < hi1(i)) {
+          EXPECT_NEAR(worst_hi, 0.0, 1e-9);
+        }
+        if (lo(i) > lo1(i)) {
+          EXPECT_NEAR(worst_lo, 0.0, 1e-9);
+        }
         ++checked;
       }
     }

@@ -25,6 +25,7 @@ using lwr::kDof;
 using V7 = lwr::Vec7<double>;
 
 constexpr int kStates = 256;
+constexpr std::size_t kStateMask = kStates - 1;  // kStates is a power of two
 
 struct States {
   std::vector<V7> q, qd, qdd;
@@ -38,9 +39,10 @@ struct States {
       qdd.push_back(s.qdd(10.0));
       KDL::JntArray a(kDof), b(kDof), c(kDof);
       for (int j = 0; j < kDof; ++j) {
-        a(j) = q.back()(j);
-        b(j) = qd.back()(j);
-        c(j) = qdd.back()(j);
+        const unsigned k = static_cast<unsigned>(j);
+        a(k) = q.back()(j);
+        b(k) = qd.back()(j);
+        c(k) = qdd.back()(j);
       }
       kq.push_back(a);
       kqd.push_back(b);
@@ -72,11 +74,11 @@ const lwr::Model<double> kModel = lwr::makeLwr4Model<double>();
 void BM_Lwr_UpdateModel(benchmark::State& st) {
   lwr::Data<double> d;
   const States& s = states();
-  int i = 0;
+  std::size_t i = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(lwr::updateModel(kModel, d, s.q[i], s.qd[i]));
     benchmark::ClobberMemory();
-    i = (i + 1) & (kStates - 1);
+    i = (i + 1) & kStateMask;
   }
 }
 BENCHMARK(BM_Lwr_UpdateModel);
@@ -84,11 +86,11 @@ BENCHMARK(BM_Lwr_UpdateModel);
 void BM_Lwr_ForwardKinematics(benchmark::State& st) {
   lwr::Data<double> d;
   const States& s = states();
-  int i = 0;
+  std::size_t i = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(lwr::forwardKinematics(kModel, d, s.q[i]));
     benchmark::ClobberMemory();
-    i = (i + 1) & (kStates - 1);
+    i = (i + 1) & kStateMask;
   }
 }
 BENCHMARK(BM_Lwr_ForwardKinematics);
@@ -112,12 +114,12 @@ void BM_Lwr_PointJdotQdot(benchmark::State& st) {  // FK done outside the loop
   (void)lwr::forwardKinematics(kModel, d, s.q[3]);
   lwr::Vec6<double> a;
   const lwr::Vec3<double> p(0.01, 0.02, 0.05);
-  int i = 0;
+  std::size_t i = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(lwr::pointJdotQdot(kModel, d, 7, p, s.qd[i], a));
     benchmark::DoNotOptimize(a.data());
     benchmark::ClobberMemory();
-    i = (i + 1) & (kStates - 1);
+    i = (i + 1) & kStateMask;
   }
 }
 BENCHMARK(BM_Lwr_PointJdotQdot);
@@ -125,11 +127,11 @@ BENCHMARK(BM_Lwr_PointJdotQdot);
 void BM_Lwr_MassMatrix(benchmark::State& st) {  // includes its own FK
   lwr::Data<double> d;
   const States& s = states();
-  int i = 0;
+  std::size_t i = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(lwr::computeMassMatrix(kModel, d, s.q[i]));
     benchmark::ClobberMemory();
-    i = (i + 1) & (kStates - 1);
+    i = (i + 1) & kStateMask;
   }
 }
 BENCHMARK(BM_Lwr_MassMatrix);
@@ -147,11 +149,11 @@ BENCHMARK(BM_Lwr_Cholesky);
 void BM_Lwr_NonLinearEffects(benchmark::State& st) {  // b = C qd + g, includes its own FK
   lwr::Data<double> d;
   const States& s = states();
-  int i = 0;
+  std::size_t i = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(lwr::nonLinearEffects(kModel, d, s.q[i], s.qd[i]));
     benchmark::ClobberMemory();
-    i = (i + 1) & (kStates - 1);
+    i = (i + 1) & kStateMask;
   }
 }
 BENCHMARK(BM_Lwr_NonLinearEffects);
@@ -159,11 +161,11 @@ BENCHMARK(BM_Lwr_NonLinearEffects);
 void BM_Lwr_Gravity(benchmark::State& st) {
   lwr::Data<double> d;
   const States& s = states();
-  int i = 0;
+  std::size_t i = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(lwr::computeGravity(kModel, d, s.q[i]));
     benchmark::ClobberMemory();
-    i = (i + 1) & (kStates - 1);
+    i = (i + 1) & kStateMask;
   }
 }
 BENCHMARK(BM_Lwr_Gravity);
@@ -172,12 +174,12 @@ void BM_Lwr_Rnea(benchmark::State& st) {
   lwr::Data<double> d;
   const States& s = states();
   V7 tau;
-  int i = 0;
+  std::size_t i = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(lwr::rnea(kModel, d, s.q[i], s.qd[i], s.qdd[i], tau));
     benchmark::DoNotOptimize(tau.data());
     benchmark::ClobberMemory();
-    i = (i + 1) & (kStates - 1);
+    i = (i + 1) & kStateMask;
   }
 }
 BENCHMARK(BM_Lwr_Rnea);
@@ -189,11 +191,11 @@ void BM_Kdl_ForwardKinematics(benchmark::State& st) {
   KDL::ChainFkSolverPos_recursive fk(chain());
   KDL::Frame F;
   const States& s = states();
-  int i = 0;
+  std::size_t i = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(fk.JntToCart(s.kq[i], F));
     benchmark::DoNotOptimize(F);
-    i = (i + 1) & (kStates - 1);
+    i = (i + 1) & kStateMask;
   }
 }
 BENCHMARK(BM_Kdl_ForwardKinematics);
@@ -202,11 +204,11 @@ void BM_Kdl_Jacobian(benchmark::State& st) {  // KDL computes its own FK inside
   KDL::ChainJntToJacSolver js(chain());
   KDL::Jacobian J(kDof);
   const States& s = states();
-  int i = 0;
+  std::size_t i = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(js.JntToJac(s.kq[i], J));
     benchmark::DoNotOptimize(J.data.data());
-    i = (i + 1) & (kStates - 1);
+    i = (i + 1) & kStateMask;
   }
 }
 BENCHMARK(BM_Kdl_Jacobian);
@@ -215,11 +217,11 @@ void BM_Kdl_JacDotQdot(benchmark::State& st) {
   KDL::ChainJntToJacDotSolver jd(chain());
   KDL::Twist t;
   const States& s = states();
-  int i = 0;
+  std::size_t i = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(jd.JntToJacDot(KDL::JntArrayVel(s.kq[i], s.kqd[i]), t));
     benchmark::DoNotOptimize(t);
-    i = (i + 1) & (kStates - 1);
+    i = (i + 1) & kStateMask;
   }
 }
 BENCHMARK(BM_Kdl_JacDotQdot);
@@ -228,11 +230,11 @@ void BM_Kdl_JntToMass(benchmark::State& st) {
   KDL::ChainDynParam dyn(chain(), kGravity);
   KDL::JntSpaceInertiaMatrix M(kDof);
   const States& s = states();
-  int i = 0;
+  std::size_t i = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(dyn.JntToMass(s.kq[i], M));
     benchmark::DoNotOptimize(M.data.data());
-    i = (i + 1) & (kStates - 1);
+    i = (i + 1) & kStateMask;
   }
 }
 BENCHMARK(BM_Kdl_JntToMass);
@@ -241,13 +243,13 @@ void BM_Kdl_CoriolisPlusGravity(benchmark::State& st) {  // b = C qd + g
   KDL::ChainDynParam dyn(chain(), kGravity);
   KDL::JntArray C(kDof), G(kDof);
   const States& s = states();
-  int i = 0;
+  std::size_t i = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(dyn.JntToCoriolis(s.kq[i], s.kqd[i], C));
     benchmark::DoNotOptimize(dyn.JntToGravity(s.kq[i], G));
     benchmark::DoNotOptimize(C.data.data());
     benchmark::DoNotOptimize(G.data.data());
-    i = (i + 1) & (kStates - 1);
+    i = (i + 1) & kStateMask;
   }
 }
 BENCHMARK(BM_Kdl_CoriolisPlusGravity);
@@ -257,11 +259,11 @@ void BM_Kdl_Rne(benchmark::State& st) {
   KDL::Wrenches f(chain().getNrOfSegments(), KDL::Wrench::Zero());
   KDL::JntArray tau(kDof);
   const States& s = states();
-  int i = 0;
+  std::size_t i = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(id.CartToJnt(s.kq[i], s.kqd[i], s.kqdd[i], f, tau));
     benchmark::DoNotOptimize(tau.data.data());
-    i = (i + 1) & (kStates - 1);
+    i = (i + 1) & kStateMask;
   }
 }
 BENCHMARK(BM_Kdl_Rne);
@@ -281,7 +283,7 @@ void BM_Kdl_FullUpdateEquivalent(benchmark::State& st) {
   Eigen::LLT<lwr::Mat7<double>> llt;
   lwr::Vec7<double> b;
   const States& s = states();
-  int i = 0;
+  std::size_t i = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(fk.JntToCart(s.kq[i], F));
     benchmark::DoNotOptimize(js.JntToJac(s.kq[i], J));
@@ -294,7 +296,7 @@ void BM_Kdl_FullUpdateEquivalent(benchmark::State& st) {
     benchmark::DoNotOptimize(b.data());
     benchmark::DoNotOptimize(llt.matrixLLT().data());
     benchmark::ClobberMemory();
-    i = (i + 1) & (kStates - 1);
+    i = (i + 1) & kStateMask;
   }
 }
 BENCHMARK(BM_Kdl_FullUpdateEquivalent);

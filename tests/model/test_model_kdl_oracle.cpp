@@ -27,12 +27,12 @@ constexpr double kTol = 1e-10;
 
 V7 fromKdl(const KDL::JntArray& a) {
   V7 v;
-  for (int j = 0; j < kDof; ++j) v(j) = a(j);
+  for (int j = 0; j < kDof; ++j) v(j) = a(static_cast<unsigned>(j));
   return v;
 }
 KDL::JntArray toKdl(const V7& v) {
   KDL::JntArray a(kDof);
-  for (int j = 0; j < kDof; ++j) a(j) = v(j);
+  for (int j = 0; j < kDof; ++j) a(static_cast<unsigned>(j)) = v(j);
   return a;
 }
 Mat3<double> fromKdl(const KDL::Rotation& R) {

@@ -117,11 +117,11 @@ class QpNlp : public Ipopt::TNLP {
       for (int j = 0; j < kN; ++j) x[j] = x_start(j);
     if (init_z && have_duals)
       for (int j = 0; j < kN; ++j) {
-        zl[j] = z_l[j];
-        zu[j] = z_u[j];
+        zl[j] = z_l[static_cast<std::size_t>(j)];
+        zu[j] = z_u[static_cast<std::size_t>(j)];
       }
     if (init_lambda && have_duals)
-      for (int r = 0; r < m; ++r) l[r] = lam[r];
+      for (int r = 0; r < m; ++r) l[r] = lam[static_cast<std::size_t>(r)];
     return true;
   }
   bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& obj) override {
@@ -199,14 +199,15 @@ Stats summarise(std::vector<double>& t_us, const std::vector<int>& it) {
   std::sort(t_us.begin(), t_us.end());
   Stats s{};
   s.median_us = t_us[t_us.size() / 2];
-  s.p999_us = t_us[std::min(t_us.size() - 1, static_cast<std::size_t>(0.999 * t_us.size()))];
+  s.p999_us = t_us[std::min(t_us.size() - 1,
+                            static_cast<std::size_t>(0.999 * static_cast<double>(t_us.size())))];
   s.max_us = t_us.back();
   long sum = 0;
   for (int v : it) {
     sum += v;
     s.max_iter = std::max(s.max_iter, v);
   }
-  s.mean_iter = double(sum) / it.size();
+  s.mean_iter = double(sum) / static_cast<double>(it.size());
   return s;
 }
 
@@ -255,7 +256,7 @@ Stats runIpopt(const std::vector<P>& seq, bool warm, int count) {
   std::vector<double> t;
   std::vector<int> it;
   for (int k = 0; k < count && k < static_cast<int>(seq.size()); ++k) {
-    nlp->setProblem(seq[k]);
+    nlp->setProblem(seq[static_cast<std::size_t>(k)]);
     if (!warm) {
       nlp->x_start.setZero();
       nlp->have_duals = false;
@@ -285,11 +286,11 @@ double maxDiffVsIpopt(const std::vector<P>& seq, int count) {
   Ipopt::SmartPtr<QpNlp> nlp = new QpNlp();
   double worst = 0;
   for (int k = 0; k < count && k < static_cast<int>(seq.size()); ++k) {
-    nlp->setProblem(seq[k]);
+    nlp->setProblem(seq[static_cast<std::size_t>(k)]);
     nlp->x_start.setZero();
     nlp->have_duals = false;
     (void)app->OptimizeTNLP(nlp);
-    (void)solve(seq[k], ws, sol, Settings());
+    (void)solve(seq[static_cast<std::size_t>(k)], ws, sol, Settings());
     worst = std::max(worst, (sol.x - nlp->x_sol).cwiseAbs().maxCoeff() /
                                 std::max(1.0, nlp->x_sol.cwiseAbs().maxCoeff()));
   }

@@ -66,8 +66,9 @@ const std::vector<c::RunRow>& rows() {
     const auto all = c::buildMatrix(LWR_SCENARIO_DIR);
     std::vector<c::RunRow> out;
     for (std::size_t k = 0; k < all.size(); ++k) {
-      if (static_cast<int>(k % g_nshards) != g_shard) continue;
-      if (static_cast<int>(k / g_nshards) % g_subsample != 0) continue;
+      const std::size_t shards = static_cast<std::size_t>(g_nshards);
+      if (static_cast<int>(k % shards) != g_shard) continue;
+      if (static_cast<int>(k / shards) % g_subsample != 0) continue;
       out.push_back(c::runOne(all[k]));
     }
     // The baselines are in shard 0 only when N = 1; task completion is filled by the merge.

@@ -34,7 +34,7 @@ struct Rig {
     world = std::make_unique<OdeWorld>(chain, wc);
     world->setState(ls.scenario.q0, ls.scenario.qd0);
     Vec7d tau_max;
-    for (int i = 0; i < 7; ++i) tau_max[i] = chain.joints[i].effort_Nm;
+    for (int i = 0; i < 7; ++i) tau_max[i] = chain.joints[static_cast<std::size_t>(i)].effort_Nm;
     plant = std::make_unique<SimRobotHardware>(*world, ls.scenario.sensed_obstacle,
                                                ls.scenario.sensor, tau_max);
   }
