@@ -8,6 +8,7 @@
 #include <random>
 
 #include "arm_scene.hpp"
+#include "body_point_fd.hpp"
 #include "lwr/control/arm_pairs.hpp"
 #include "lwr/model/robot_params.hpp"
 
@@ -15,6 +16,7 @@ namespace lwr::control {
 namespace {
 
 using test::ArmScene;
+using test::bodyPointAt;
 
 TEST(ArmBodies, LinkCapsulesJoinSuccessiveJointOriginsAndTheToolIsTheEndEffectorCapsule) {
   ArmScene s;
@@ -158,14 +160,6 @@ TEST(ArmPairGeometry, ClosestPointsOfEveryBodyAgainstEveryShapeMatchBruteForce) 
   EXPECT_GT(penetrating, 5);
 }
 
-// Base-frame position of the link-frame point p on `link` at q.
-Vec3<double> pointAt(const Model<double>& model, const Vec7<double>& q, int link,
-                     const Vec3<double>& p) {
-  Data<double> d;
-  EXPECT_TRUE(ok(forwardKinematics(model, d, q)));
-  return d.body_pose[link].p + d.body_pose[link].R * p;
-}
-
 TEST(ArmPairGeometry, PointJacobianOfCOnEachBodyMatchesFiniteDifferences) {
   std::mt19937 rng(23);
   static OnePrimitiveScene sc;
@@ -188,8 +182,8 @@ TEST(ArmPairGeometry, PointJacobianOfCOnEachBodyMatchesFiniteDifferences) {
           Vec7<double> qp = sc.s.dyn.q, qm = sc.s.dyn.q;
           qp(j) += h;
           qm(j) -= h;
-          J_fd.col(j) = (pointAt(sc.s.model, qp, link, t.c_body_m) -
-                         pointAt(sc.s.model, qm, link, t.c_body_m)) /
+          J_fd.col(j) = (bodyPointAt(sc.s.model, qp, link, t.c_body_m) -
+                         bodyPointAt(sc.s.model, qm, link, t.c_body_m)) /
                         (2.0 * h);
         }
         if (link == 0) {

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "arm_scene.hpp"
+#include "body_point_fd.hpp"
 #include "lwr/control/arm_pairs.hpp"
 #include "lwr/control/energy_constraint.hpp"
 
@@ -18,26 +19,12 @@ namespace lwr::control {
 namespace {
 
 using test::ArmScene;
+using test::bodyPointAt;
 
-Vec3<double> pointAt(const Model<double>& model, const Vec7<double>& q, int link,
-                     const Vec3<double>& p) {
-  Data<double> d;
-  EXPECT_TRUE(ok(forwardKinematics(model, d, q)));
-  return d.body_pose[link].p + d.body_pose[link].R * p;
-}
-
-// n^T J_v(C) by central differences (h = 1e-6 rad: error <= 1e-8, see test_arm_bodies).
+// n^T J_v(C) by central differences at the scene's posture.
 Row7<double> projectedJacobianFd(const ArmScene& s, int link, const Vec3<double>& c_body,
                                  const Vec3<double>& n) {
-  constexpr double h = 1e-6;
-  Row7<double> J;
-  for (int j = 0; j < kDof; ++j) {
-    Vec7<double> qp = s.dyn.q, qm = s.dyn.q;
-    qp(j) += h;
-    qm(j) -= h;
-    J(j) = n.dot(pointAt(s.model, qp, link, c_body) - pointAt(s.model, qm, link, c_body)) / (2 * h);
-  }
-  return J;
+  return test::projectedJacobianFd(s.model, s.dyn.q, link, c_body, n);
 }
 
 // The surface distance of body k and primitive 0 at time t along q + qd t, the primitive

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "body_point_fd.hpp"
 #include "lwr/control/contact_point.hpp"
 #include "lwr/model/algorithms.hpp"
 #include "lwr/model/model.hpp"
@@ -14,18 +15,13 @@
 namespace lwr::control {
 namespace {
 
+using test::bodyPointAt;
+using test::projectedJacobianFd;
+
 Vec7<double> comfortablePosture() {
   Vec7<double> q;
   q << 0.3, 0.6, -0.2, -1.1, 0.4, 0.7, -0.3;
   return q;
-}
-
-// Base-frame position of the body-frame point p_body on `body` at q.
-Vec3<double> pointAt(const Model<double>& model, const Vec7<double>& q, int body,
-                     const Vec3<double>& p_body) {
-  Data<double> d;
-  EXPECT_TRUE(ok(forwardKinematics(model, d, q)));
-  return d.body_pose[body].p + d.body_pose[body].R * p_body;
 }
 
 Mat3x7<double> linearJacobianFd(const Model<double>& model, const Vec7<double>& q, int body,
@@ -36,7 +32,8 @@ Mat3x7<double> linearJacobianFd(const Model<double>& model, const Vec7<double>& 
     Vec7<double> qp = q, qm = q;
     qp(j) += h;
     qm(j) -= h;
-    J.col(j) = (pointAt(model, qp, body, p_body) - pointAt(model, qm, body, p_body)) / (2.0 * h);
+    J.col(j) =
+        (bodyPointAt(model, qp, body, p_body) - bodyPointAt(model, qm, body, p_body)) / (2.0 * h);
   }
   return J;
 }

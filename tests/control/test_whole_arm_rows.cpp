@@ -22,12 +22,16 @@
 #include <random>
 
 #include "arm_scene.hpp"
+#include "body_point_fd.hpp"
 #include "controller_fixture.hpp"
 #include "lwr/control/arm_bodies.hpp"
 #include "lwr/control/controller.hpp"
 
 namespace lwr::control {
 namespace {
+
+using test::bodyPointAt;
+using test::projectedJacobianFd;
 
 constexpr double kTolerance_J = 1e-6;
 constexpr double kDegenerateMass_kg = 1e4;  // the default max_equivalent_mass_kg
@@ -42,26 +46,6 @@ ControllerConfig wholeArmConfig(bool whole_arm) {
   c.whole_arm.enabled = whole_arm;
   c.whole_arm.max_equivalent_mass_kg = kDegenerateMass_kg;
   return c;
-}
-
-Vec3<double> pointAt(const Model<double>& model, const Vec7<double>& q, int link,
-                     const Vec3<double>& c_body) {
-  Data<double> d;
-  EXPECT_TRUE(ok(forwardKinematics(model, d, q)));
-  return d.body_pose[link].p + d.body_pose[link].R * c_body;
-}
-
-Row7<double> projectedJacobianFd(const Model<double>& model, const Vec7<double>& q, int link,
-                                 const Vec3<double>& c_body, const Vec3<double>& n) {
-  constexpr double h = 1e-6;
-  Row7<double> J;
-  for (int j = 0; j < kDof; ++j) {
-    Vec7<double> qp = q, qm = q;
-    qp(j) += h;
-    qm(j) -= h;
-    J(j) = n.dot(pointAt(model, qp, link, c_body) - pointAt(model, qm, link, c_body)) / (2 * h);
-  }
-  return J;
 }
 
 // eq. 4-6 inside d_max; beyond it the lead ramp of a link of mass m_eq.
