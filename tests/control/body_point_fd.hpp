@@ -1,5 +1,5 @@
 // Independent kinematic oracles of the contact-point tests: where a body-frame point is at a
-// posture (forward kinematics only), and n^T J_v of that point by central differences of it.
+// posture (forward kinematics only), and its J_v and n^T J_v by central differences of it.
 #pragma once
 
 #include <limits>
@@ -20,20 +20,26 @@ inline Vec3<double> bodyPointAt(const Model<double>& model, const Vec7<double>& 
   return d.body_pose[body].p + d.body_pose[body].R * p_body;
 }
 
-// n^T J_v(p_body) by central differences, h = 1e-6 rad (truncation error <= 1e-8 for the
-// LWR4's link lengths, test_arm_bodies).
-inline Row7<double> projectedJacobianFd(const Model<double>& model, const Vec7<double>& q, int body,
-                                        const Vec3<double>& p_body, const Vec3<double>& n) {
+// J_v(p_body), the point's linear Jacobian, by central differences, h = 1e-6 rad (truncation
+// error <= 1e-8 for the LWR4's link lengths, test_arm_bodies).
+inline Mat3x7<double> linearJacobianFd(const Model<double>& model, const Vec7<double>& q, int body,
+                                       const Vec3<double>& p_body) {
   constexpr double h = 1e-6;
-  Row7<double> J;
+  Mat3x7<double> J;
   for (int j = 0; j < kDof; ++j) {
     Vec7<double> qp = q, qm = q;
     qp(j) += h;
     qm(j) -= h;
-    J(j) = n.dot(bodyPointAt(model, qp, body, p_body) - bodyPointAt(model, qm, body, p_body)) /
-           (2 * h);
+    J.col(j) =
+        (bodyPointAt(model, qp, body, p_body) - bodyPointAt(model, qm, body, p_body)) / (2.0 * h);
   }
   return J;
+}
+
+// n^T J_v(p_body) by the same differences.
+inline Row7<double> projectedJacobianFd(const Model<double>& model, const Vec7<double>& q, int body,
+                                        const Vec3<double>& p_body, const Vec3<double>& n) {
+  return n.transpose() * linearJacobianFd(model, q, body, p_body);
 }
 
 }  // namespace lwr::control::test

@@ -16,7 +16,6 @@ namespace lwr::control {
 namespace {
 
 using test::ArmScene;
-using test::bodyPointAt;
 
 TEST(ArmBodies, LinkCapsulesJoinSuccessiveJointOriginsAndTheToolIsTheEndEffectorCapsule) {
   ArmScene s;
@@ -176,16 +175,8 @@ TEST(ArmPairGeometry, PointJacobianOfCOnEachBodyMatchesFiniteDifferences) {
         EXPECT_LT((X.p + X.R * t.c_body_m - t.cp.c).norm(), 1e-12);
         // Central differences, h = 1e-6 rad: truncation ~h^2 |p'''| ~ 1e-12 m, rounding
         // ~1e-16 / h = 1e-10; 1e-8 covers both.
-        constexpr double h = 1e-6;
-        Mat3x7<double> J_fd;
-        for (int j = 0; j < kDof; ++j) {
-          Vec7<double> qp = sc.s.dyn.q, qm = sc.s.dyn.q;
-          qp(j) += h;
-          qm(j) -= h;
-          J_fd.col(j) = (bodyPointAt(sc.s.model, qp, link, t.c_body_m) -
-                         bodyPointAt(sc.s.model, qm, link, t.c_body_m)) /
-                        (2.0 * h);
-        }
+        const Mat3x7<double> J_fd =
+            test::linearJacobianFd(sc.s.model, sc.s.dyn.q, link, t.c_body_m);
         if (link == 0) {
           EXPECT_FALSE(t.dynamic && t.m_eq_ok);
           EXPECT_LT(J_fd.norm(), 1e-12);

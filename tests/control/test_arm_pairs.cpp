@@ -19,7 +19,6 @@ namespace lwr::control {
 namespace {
 
 using test::ArmScene;
-using test::bodyPointAt;
 
 // n^T J_v(C) by central differences at the scene's posture.
 Row7<double> projectedJacobianFd(const ArmScene& s, int link, const Vec3<double>& c_body,

@@ -16,26 +16,12 @@ namespace lwr::control {
 namespace {
 
 using test::bodyPointAt;
-using test::projectedJacobianFd;
+using test::linearJacobianFd;
 
 Vec7<double> comfortablePosture() {
   Vec7<double> q;
   q << 0.3, 0.6, -0.2, -1.1, 0.4, 0.7, -0.3;
   return q;
-}
-
-Mat3x7<double> linearJacobianFd(const Model<double>& model, const Vec7<double>& q, int body,
-                                const Vec3<double>& p_body) {
-  constexpr double h = 1e-6;
-  Mat3x7<double> J;
-  for (int j = 0; j < kDof; ++j) {
-    Vec7<double> qp = q, qm = q;
-    qp(j) += h;
-    qm(j) -= h;
-    J.col(j) =
-        (bodyPointAt(model, qp, body, p_body) - bodyPointAt(model, qm, body, p_body)) / (2.0 * h);
-  }
-  return J;
 }
 
 struct Case {
