@@ -57,9 +57,11 @@ double limitWithLead(const ControllerConfig& cfg, double d_m, double m_eq_kg) {
 }
 
 struct LinkCheck {
+  double min_d_m = 1e300;          // smallest surface distance of a moving link
   int pairs = 0;                   // link pairs inside d_max or on the lead ramp, not degenerate
   double worst_excess_J = -1e300;  // max over them of S+ - E_lim (eq. 14)
   double worst_second_order_J = -1e300;  // the same with C's velocity after the tick
+  double worst_now_J = -1e300;           // S - E_lim at the state itself (before the tick)
 };
 
 // Every moving link's capsule against the sphere after the command tau.
@@ -79,6 +81,7 @@ LinkCheck checkLinks(const ControllerConfig& cfg, const Model<double>& model, co
     ClosestPoints cp;
     EXPECT_TRUE(ok(closestPoints(bodyCapsuleInBase(data, body.link, body.capsule), g,
                                  Vec3<double>::UnitX(), cp)));
+    out.min_d_m = std::fmin(out.min_d_m, cp.d_m);
     const double lead_m = cfg.whole_arm.lead_speed_m_s * cfg.whole_arm.lead_speed_m_s /
                           (2.0 * cfg.whole_arm.lead_decel_m_s2);
     if (!(cp.d_m <= cfg.energy.d_max_m + lead_m)) continue;
@@ -99,6 +102,8 @@ LinkCheck checkLinks(const ControllerConfig& cfg, const Model<double>& model, co
     const double d_next = cp.d_m - cfg.dt_s * (std::fmax(0.0, v_next) + cfg.max_obstacle_speed_m_s);
     const double E_lim = limitWithLead(cfg, d_next, m_eq);
     ++out.pairs;
+    out.worst_now_J = std::fmax(out.worst_now_J,
+                                signedEnergy(m_eq, J.dot(qd)) - limitWithLead(cfg, cp.d_m, m_eq));
     out.worst_excess_J = std::fmax(out.worst_excess_J, signedEnergy(m_eq, v_next) - E_lim);
     out.worst_second_order_J =
         std::fmax(out.worst_second_order_J, signedEnergy(m_eq, J_after.dot(qd_next)) - E_lim);
@@ -169,6 +174,135 @@ TEST(WholeArmRows, WithoutTheRowsTheSameScenesBreakTheLinkLimits) {
   std::printf("whole-arm rows off: %d tracking scenes, %d link pairs, worst S+ - E_lim %.3g J\n",
               off.tracking_ticks, off.pairs, off.worst_excess_J);
   EXPECT_GT(off.worst_excess_J, 100 * kTolerance_J);
+}
+
+// Zone entry in closed loop on the model plant (the lead ramp and E_lim one tick ahead,
+// docs/controller.md "Whole-arm rows"): a sphere walks at the stated top speed of a person
+// (max_obstacle_speed_m_s, 1.6 m/s) straight at the middle of a link, from beyond d_max, until
+// a link is 2 cm from it or it has walked its start distance and 0.2 m more. Fast arm: the joints
+// start at 0.9 of their speed limits and the link point moves towards the sphere, which starts as
+// near as the state allows (every link within its limit, lead ramp included: an arm cannot be
+// faster than that where the rows have held it since). Slow arm: up to 0.3 rad/s, the sphere from
+// a random direction 0.6 m beyond d_max. Every tick whose command is the QP's point is
+// checked with checkLinks (the independent one-tick prediction); the other ticks (retreat,
+// braking) are reported; the ticks where the closest link crosses d_max are counted.
+struct EntryResult {
+  int episodes = 0, checked_ticks = 0, other_ticks = 0, retreat_ticks = 0, braking_ticks = 0;
+  int crossings = 0;
+  double worst_excess_J = -1e300;
+  double worst_other_excess_J = -1e300;  // the same on the other ticks: reported only
+};
+
+// The direction a body-frame point of `link` moves at (q, qd), by a forward difference.
+Vec3<double> pointDirection(const Model<double>& model, const Vec7<double>& q,
+                            const Vec7<double>& qd, int link, const Vec3<double>& p_body) {
+  constexpr double h = 1e-6;
+  const Vec3<double> v = test::bodyPointAt(model, Vec7<double>(q + h * qd), link, p_body) -
+                         test::bodyPointAt(model, q, link, p_body);
+  return v.norm() > 0.0 ? v.normalized() : Vec3<double>::UnitX();
+}
+
+constexpr int kEntryEpisodes = 12;
+
+EntryResult runEntries(bool whole_arm, bool fast_arm) {
+  std::mt19937 rng(fast_arm ? 37 : 31);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const ControllerConfig cfg = wholeArmConfig(whole_arm);
+  static Controller ctl;
+  EntryResult r;
+  int episodes = 0;
+  for (int attempt = 0; attempt < 400 && episodes < kEntryEpisodes; ++attempt) {
+    test::Plant plant;
+    plant.q = test::randomPosture(rng, plant.model);
+    if (fast_arm) {
+      for (int i = 0; i < kDof; ++i)
+        plant.qd(i) = (u(rng) < 0.5 ? -0.9 : 0.9) * cfg.limits.qd_max_rad_s(i);
+    } else {
+      plant.qd = test::randomVelocity(rng, 0.3);
+    }
+    const Pose<double> start = plant.eePose();
+    EXPECT_EQ(ctl.configure(cfg, test::squareCycle(start)), Status::kOk);
+    // The target: the middle of a random link among link_2..link_6.
+    const int link = 2 + static_cast<int>(rng() % 5);
+    const ArmBody body = linkArmBody(plant.model, link, cfg.whole_arm.link_radius_m);
+    const Vec3<double> mid_body = 0.5 * (body.capsule.a_m + body.capsule.b_m);
+    const Vec3<double> mid = test::bodyPointAt(plant.model, plant.q, link, mid_body);
+    constexpr double kRadius_m = 0.1;
+    const double speed_m_s = cfg.max_obstacle_speed_m_s;
+    // From the link point towards the sphere's start.
+    const Vec3<double> dir = fast_arm
+                                 ? pointDirection(plant.model, plant.q, plant.qd, link, mid_body)
+                                 : test::randomMatrix<3, 1>(rng, 1.0).normalized();
+    const auto centreAt = [&](double gap_m) {
+      return Vec3<double>(mid + (gap_m + kRadius_m + body.capsule.radius_m) * dir);
+    };
+    double gap_m = cfg.energy.d_max_m + 0.6;
+    if (fast_arm) {  // the nearest start (5 cm steps) where every link is within its limit
+      for (gap_m = cfg.energy.d_max_m + 0.05; gap_m < cfg.energy.d_max_m + 3.0; gap_m += 0.05) {
+        const hal::ObstacleMsg ob = test::sphereObstacle(centreAt(gap_m), kRadius_m, 0.0);
+        if (checkLinks(cfg, plant.model, plant.q, plant.qd, ob, Vec7<double>::Zero()).worst_now_J <=
+            0.0)
+          break;
+      }
+    }
+    const Vec3<double> centre0 = centreAt(gap_m);
+    // An entry: every link starts outside d_max.
+    const hal::ObstacleMsg ob0 = test::sphereObstacle(centre0, kRadius_m, 0.0);
+    const LinkCheck c0 = checkLinks(cfg, plant.model, plant.q, plant.qd, ob0, Vec7<double>::Zero());
+    if (!(c0.min_d_m > cfg.energy.d_max_m + 0.01) || !(c0.worst_now_J <= 0.0)) continue;
+    ++episodes;
+    double last_min_d = 1e300;
+    // Long enough for the sphere to walk to the link point.
+    const int ticks = static_cast<int>((gap_m + 0.2) / (speed_m_s * cfg.dt_s));
+    for (int k = 0; k < ticks; ++k) {
+      const double t = plant.t_s;
+      hal::ObstacleMsg ob = test::sphereObstacle(centre0 - speed_m_s * t * dir, kRadius_m, t);
+      ob.has_velocity = true;
+      ob.velocity_m_s = -speed_m_s * dir;
+      hal::TorqueCommandMsg cmd;
+      StepReport rep;
+      ctl.step(plant.measure(), ob, t, cmd, rep);
+      EXPECT_TRUE(test::withinLimits(cmd.tau_Nm, cfg));
+      const LinkCheck c = checkLinks(cfg, plant.model, plant.q, plant.qd, ob, cmd.tau_Nm);
+      if (last_min_d > cfg.energy.d_max_m && c.min_d_m <= cfg.energy.d_max_m) ++r.crossings;
+      last_min_d = c.min_d_m;
+      const bool qp_point = (rep.mode == Mode::kTracking || rep.mode == Mode::kTrackingBestPoint) &&
+                            (rep.faults & kCommandClamped) == 0U;
+      if (qp_point) {
+        ++r.checked_ticks;
+        r.worst_excess_J = std::fmax(r.worst_excess_J, c.worst_excess_J);
+      } else {
+        ++r.other_ticks;
+        r.retreat_ticks += rep.mode == Mode::kRetreat ? 1 : 0;
+        r.braking_ticks += rep.mode == Mode::kDampedBraking ? 1 : 0;
+        r.worst_other_excess_J = std::fmax(r.worst_other_excess_J, c.worst_excess_J);
+      }
+      if (c.min_d_m < 0.02) break;
+      plant.step(cmd.tau_Nm, cfg.dt_s);
+    }
+  }
+  r.episodes = episodes;
+  return r;
+}
+
+TEST(WholeArmRows, ZoneEntryKeepsEveryLinkLimitForAFastArmAndAPersonAtTopSpeed) {
+  for (const bool fast_arm : {true, false}) {
+    const EntryResult on = runEntries(true, fast_arm);
+    const EntryResult off = runEntries(false, fast_arm);
+    std::printf(
+        "zone entry, person at 1.6 m/s, %s: rows on: %d episodes, %d entries into d_max, %d ticks "
+        "of the QP's "
+        "point: worst S+ - E_lim %.3g J; %d other ticks (%d retreating, %d braking): worst %.3g "
+        "J; rows off: worst %.3g J\n",
+        fast_arm ? "arm at 0.9 of its speed limits" : "arm at up to 0.3 rad/s", on.episodes,
+        on.crossings, on.checked_ticks, on.worst_excess_J, on.other_ticks, on.retreat_ticks,
+        on.braking_ticks, on.worst_other_excess_J, off.worst_excess_J);
+    EXPECT_EQ(on.episodes, kEntryEpisodes);
+    EXPECT_GE(on.crossings, kEntryEpisodes / 2);
+    EXPECT_GE(on.checked_ticks, 2000);
+    EXPECT_LE(on.worst_excess_J, kTolerance_J);
+    EXPECT_GT(off.worst_excess_J, 100 * kTolerance_J);  // the rows do the work
+  }
 }
 
 TEST(WholeArmRows, ConfigureRefusesADelayedOrHeldCommandAndTheCones) {
