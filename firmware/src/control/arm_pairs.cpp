@@ -148,10 +148,26 @@ void pairEnergy(const ArmPairTick& tick, const ArmPairParams& params, const ArmB
                 (params.row_for_every_pair_in_zone || !(t.margin_J >= 0.0));
 }
 
+// ArmPairTerm{} but for cp (its n is the next call's fallback), field by field: the
+// temporary and its copy were a tenth of a pair's cost on the M7. body and primitive are
+// set by the caller. Keep in step with ArmPairTerm.
 void resetDynamicTerms(ArmPairTerm& t) {
-  const ClosestPoints cp = t.cp;  // keeps n for the next call's fallback
-  t = ArmPairTerm{};
-  t.cp = cp;
+  t.c_body_m.setZero();
+  t.J_C.setZero();
+  t.JC_Minv.setZero();
+  t.jdot_qd_n_m_s2 = 0.0;
+  t.m_eq_kg = 0.0;
+  t.m_eq_ok = false;
+  t.obstacle_velocity_n_m_s = 0.0;
+  t.v_m_s = 0.0;
+  t.S_J = 0.0;
+  t.d_used_m = 0.0;
+  t.limit = EnergyLimit{};
+  t.v_plus_max_m_s = 0.0;
+  t.margin_J = 0.0;
+  t.row_E_lim_J = 0.0;
+  t.region = hal::BodyRegion::kUnknown;
+  t.evaluated = t.dynamic = t.needs_row = t.degenerate = t.lead = false;
 }
 
 // A pair that is not evaluated this tick: only what the selection and the readers look at
@@ -202,11 +218,11 @@ Status computeArmPairTerms(const ArmPairTick& tick, const ArmPairParams& params,
       t.primitive = static_cast<std::uint8_t>(j);
       Status st = pairGeometry(tick, params, body, prim, t);
       if (ok(st) && t.limit.applies && armBodyMoves(body)) {
-        if (!chain_done) {
+        if (!chain_done && tick.bias_chain == nullptr)
           chain_status = pointBiasChain(tick.model, tick.data, tick.dyn.qd_rad_s, chain);
-          chain_done = true;
-        }
-        st = ok(chain_status) ? pairMass(tick, params, body, chain, t) : chain_status;
+        chain_done = true;
+        const PointBiasChain<double>& c = tick.bias_chain ? *tick.bias_chain : chain;
+        st = ok(chain_status) ? pairMass(tick, params, body, c, t) : chain_status;
       }
       if (!ok(st)) {
         t.evaluated = false;

@@ -61,9 +61,8 @@ void summarise(const ArmPairTerms& terms, ArmRowsTrace& trace) {
 bool Controller::robustLinkContact(const TickDynamics& dyn, const ArmPairTerm& t,
                                    EnergyContact& c) const {
   const ArmBody& body = arm_bodies_.body[t.body];
-  Mat6x7<double> J6;
-  if (!ok(pointJacobian(model_, data_, body.link, t.c_body_m, J6))) return false;
-  const Mat3x7<double> J_v = J6.topRows<3>();
+  Mat3x7<double> J_v;
+  if (!ok(pointLinearJacobian(model_, data_, body.link, t.c_body_m, J_v))) return false;
   const double core_m = t.cp.d_m + body.capsule.radius_m + obstacle_.geometry().radius_m;
   const double delta = obstacleNormalBound(core_m, perpendicularErrorBound(obstacle_.filter()));
   const Vec3<double> Gn = J_v * t.JC_Minv.transpose();
@@ -114,8 +113,9 @@ bool Controller::armRowsStage(const TickDynamics& dyn, double now_s, const Obsta
   const ObstacleSet set =
       sensedObstacle(obstacle_.geometry(), obstacle_.velocityMS(), obstacle.age_s, now_s);
   const Vec7<double> tau_min_Nm = -cfg_.limits.tau_max_Nm;
-  const ArmPairTick tick{model_, data_, dyn, arm_bodies_, set, tau_min_Nm, cfg_.limits.tau_max_Nm,
-                         now_s};
+  const ArmPairTick tick{
+      model_, data_,       dyn, arm_bodies_, set, tau_min_Nm, cfg_.limits.tau_max_Nm,
+      now_s,  &bias_chain_};
   const Status st = computeArmPairTerms(tick, armPairParams(obstacle), arm_pairs_);
   trace.evaluated = true;
   summarise(arm_pairs_, trace);

@@ -187,6 +187,7 @@ Command Controller::holdAfterModelFailure(std::uint32_t faults) const {
 bool Controller::updateDynamics(const hal::JointStateMsg& js, bool out_of_range,
                                 PayloadTrace& trace) {
   if (!ok(updateModel(model_, data_, js.q_rad, js.qd_rad_s)) || !data_.cholesky_ok) return false;
+  if (!ok(pointBiasChain(model_, data_, js.qd_rad_s, bias_chain_))) return false;
   payload_.mass_in_M_kg = 0.0;
   if (!cfg_.payload_estimator.enabled) return true;
   return updatePayload(js, out_of_range, trace);
@@ -200,7 +201,7 @@ bool Controller::updatePayload(const hal::JointStateMsg& js, bool out_of_range,
   const PayloadEstimatorParams& pe = cfg_.payload_estimator;
   const History& h = history_;
   PayloadPoint point;
-  if (!ok(payloadPointTerms(model_, data_, pe.com_m, js.qd_rad_s, point))) return false;
+  if (!ok(payloadPointTerms(model_, data_, bias_chain_, pe.com_m, point))) return false;
   // One tick exactly between the two samples (a missed or rejected tick: no sample).
   const double dt_meas = js.stamp_s - h.last_valid_stamp_s;
   const double dt = cfg_.dt_s;

@@ -156,7 +156,7 @@ void Controller::evaluateContact(const TickDynamics& dyn, const TickDynamics& at
   // C is a material point of link_7 (fixed c_body during the tick): its predicted velocity
   // needs dt Jdot qd besides dt J qdd (eq. 14, docs/controller.md).
   ContactPointTerms terms;
-  if (!ok(contactPointTerms(model_, data_, kDof, cp.c, cp.n, dyn.qd_rad_s, terms))) return;
+  if (!ok(contactPointTerms(model_, data_, bias_chain_, kDof, cp.c, cp.n, terms))) return;
   c.J_v = terms.J_v;
   c.J_C = terms.J_C;
   c.qd_error_bound_rad_s = velocity_.error_bound_rad_s;

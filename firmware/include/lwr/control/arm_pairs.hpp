@@ -111,6 +111,8 @@ struct ArmPairTick {
   const Vec7<double>& tau_min_Nm;
   const Vec7<double>& tau_max_Nm;
   double now_s;
+  // pointBiasChain at (data's q, dyn.qd), when the caller has it; nullptr: formed here.
+  const PointBiasChain<double>* bias_chain = nullptr;
 };
 
 struct ArmPairTerm {

@@ -33,14 +33,16 @@ inline CapsuleGeom bodyCapsuleInBase(const Data<double>& data, int body, const B
   return c;
 }
 
+// The vectors are written by contactPointTerms, not by the constructor: zeroing them first
+// was a twentieth of a whole-arm pair's cost on the M7 (the pairs declare one per pair).
 struct ContactPointTerms {
-  Vec3<double> c_body_m = Vec3<double>::Zero();      // C in the body frame (fixed in the tick)
-  Mat3x7<double> J_v = Mat3x7<double>::Zero();       // linear point Jacobian at C, base frame
-  Row7<double> J_C = Row7<double>::Zero();           // n^T J_v (eq. 2, 3)
-  Vec3<double> jdot_qd_m_s2 = Vec3<double>::Zero();  // Jdot_v qd at C (eq. 14)
-  double jdot_qd_n_m_s2 = 0.0;                       // n^T Jdot_v qd (eq. 14)
-  double m_eq_kg = 0.0;                              // eq. 2; valid only if m_eq_ok
-  bool m_eq_ok = false;  // false: J_C ~ 0, C cannot move along n (m_eq unbounded)
+  Vec3<double> c_body_m;        // C in the body frame (fixed in the tick)
+  Mat3x7<double> J_v;           // linear point Jacobian at C, base frame
+  Row7<double> J_C;             // n^T J_v (eq. 2, 3)
+  Vec3<double> jdot_qd_m_s2;    // Jdot_v qd at C (eq. 14)
+  double jdot_qd_n_m_s2 = 0.0;  // n^T Jdot_v qd (eq. 14)
+  double m_eq_kg = 0.0;         // eq. 2; valid only if m_eq_ok
+  bool m_eq_ok = false;         // false: J_C ~ 0, C cannot move along n (m_eq unbounded)
 };
 
 // J_v, J_C, Jdot_v qd and m_eq at the base-frame point c_m on body `body` (0..7) along the
@@ -56,13 +58,11 @@ struct ContactPointTerms {
   if (body < 0 || body > kDof) return Status::kInvalidArgument;
   const Pose<double>& X = data.body_pose[body];
   out.c_body_m = X.R.transpose() * (c_m - X.p);
-  Mat6x7<double> J6;
-  Vec6<double> jdqd6 = Vec6<double>::Zero();
-  Status st = pointJacobian(model, data, body, out.c_body_m, J6);
+  Vec6<double> jdqd6;
+  Status st = pointLinearJacobian(model, data, body, out.c_body_m, out.J_v);
   if (!ok(st)) return st;
   st = pointJdotQdot(data, chain, body, out.c_body_m, jdqd6);
   if (!ok(st)) return st;
-  out.J_v = J6.topRows<3>();
   out.J_C = n.transpose() * out.J_v;
   out.jdot_qd_m_s2 = jdqd6.head<3>();
   out.jdot_qd_n_m_s2 = n.dot(out.jdot_qd_m_s2);

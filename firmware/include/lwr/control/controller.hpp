@@ -304,6 +304,10 @@ class Controller {
 
   Model<double> model_;
   Data<double> data_;
+  // The classical J̇q̇ recursion along the chain at this tick's (q, qd) (pointBiasChain),
+  // formed once with the model (updateDynamics) for every point that needs J̇q̇: the payload
+  // point, the tool's contact point and the whole-arm pairs.
+  PointBiasChain<double> bias_chain_{};
   ControllerConfig cfg_{};
   JointLimitParams qp_limits_{};  // cfg_.limits tightened by cfg_.limit_margin (configure)
   Trajectory traj_{};

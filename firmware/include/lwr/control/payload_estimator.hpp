@@ -71,19 +71,27 @@ struct PayloadPoint {
   Vec3<double> jdot_qd_m_s2 = Vec3<double>::Zero();
 };
 
-// Needs updateModel on data.
+// Needs updateModel on data; `chain`: pointBiasChain at the same state.
+[[nodiscard]] inline Status payloadPointTerms(const Model<double>& model, const Data<double>& data,
+                                              const PointBiasChain<double>& chain,
+                                              const Vec3<double>& com_m, PayloadPoint& point) {
+  Vec6<double> jd6;
+  Status st = pointLinearJacobian(model, data, kDof, com_m, point.J_p);
+  if (!ok(st)) return st;
+  st = pointJdotQdot(data, chain, kDof, com_m, jd6);
+  if (!ok(st)) return st;
+  point.jdot_qd_m_s2 = jd6.head<3>();
+  return Status::kOk;
+}
+
+// The same at qd (its own pointBiasChain).
 [[nodiscard]] inline Status payloadPointTerms(const Model<double>& model, const Data<double>& data,
                                               const Vec3<double>& com_m, const Vec7<double>& qd,
                                               PayloadPoint& point) {
-  Mat6x7<double> J6;
-  Vec6<double> jd6;
-  Status st = pointJacobian(model, data, kDof, com_m, J6);
+  PointBiasChain<double> chain;
+  const Status st = pointBiasChain(model, data, qd, chain);
   if (!ok(st)) return st;
-  st = pointJdotQdot(model, data, kDof, com_m, qd, jd6);
-  if (!ok(st)) return st;
-  point.J_p = J6.topRows<3>();
-  point.jdot_qd_m_s2 = jd6.head<3>();
-  return Status::kOk;
+  return payloadPointTerms(model, data, chain, com_m, point);
 }
 
 // One tick of the NOMINAL model (M, b at tick k) and the previous command tau_prev applied

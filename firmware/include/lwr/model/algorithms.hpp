@@ -313,6 +313,27 @@ template <typename S>
   return Status::kOk;
 }
 
+// The linear rows of pointJacobian alone (3x7, base frame), with the same operations: the
+// whole-arm pairs and their robust mass bound need no angular rows, and not forming them
+// (nor zeroing a 6x7 first) is a tenth of a pair's cost on the M7.
+template <typename S>
+[[nodiscard]] Status pointLinearJacobian(const Model<S>& model, const Data<S>& data, int body,
+                                         const NoDeduce<Vec3<S>>& p_body,
+                                         NoDeduce<Mat3x7<S>>& J_v) {
+  (void)model;
+  if (body < 0 || body > kDof) return Status::kInvalidArgument;
+  if (!detail::allFinite(p_body)) return Status::kNonFiniteInput;
+  const Pose<S>& X = data.body_pose[body];
+  const Vec3<S> p = X.p + X.R * p_body;
+  for (int j = 0; j < kDof; ++j) {
+    if (j < body)
+      J_v.col(j) = data.axis_w[j].cross(p - data.body_pose[j + 1].p);
+    else
+      J_v.col(j).setZero();
+  }
+  return Status::kOk;
+}
+
 // The classical recursion of pointJdotQdot below, carried once along the whole chain:
 // for every body k (0..7) the angular velocity w_k, the angular acceleration wd_k and the
 // acceleration a_k of its origin for q̈ = 0. Several points on several bodies in one tick
