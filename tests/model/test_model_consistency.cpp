@@ -90,6 +90,30 @@ TEST(ModelKinematics, PointJacobianMatchesFiniteDifferences) {
   EXPECT_LT(worst, 1e-8);
 }
 
+// pointLinearJacobian is the linear rows of pointJacobian with the same operations (the
+// whole-arm replays rely on the same bits), writing every column of an output full of NaN.
+TEST(ModelKinematics, LinearPointJacobianIsTheLinearRowsOfThePointJacobian) {
+  StateSampler s(5);
+  Data<double> d;
+  for (int n = 0; n < 200; ++n) {
+    const V7 q = s.q(kModel);
+    const int body = n % kNumBodies;
+    const V3 p_body(s.uniform(-0.1, 0.1), s.uniform(-0.1, 0.1), s.uniform(-0.1, 0.2));
+    ASSERT_EQ(forwardKinematics(kModel, d, q), Status::kOk);
+    J6 J;
+    ASSERT_EQ(pointJacobian(kModel, d, body, p_body, J), Status::kOk);
+    Mat3x7<double> J_v = Mat3x7<double>::Constant(std::nan(""));
+    ASSERT_EQ(pointLinearJacobian(kModel, d, body, p_body, J_v), Status::kOk);
+    const Mat3x7<double> expected = J.topRows<3>();
+    EXPECT_EQ(J_v, expected) << "body " << body;
+  }
+  Mat3x7<double> J_v;
+  EXPECT_EQ(pointLinearJacobian(kModel, d, -1, V3::Zero(), J_v), Status::kInvalidArgument);
+  EXPECT_EQ(pointLinearJacobian(kModel, d, 8, V3::Zero(), J_v), Status::kInvalidArgument);
+  EXPECT_EQ(pointLinearJacobian(kModel, d, 3, V3(std::nan(""), 0, 0), J_v),
+            Status::kNonFiniteInput);
+}
+
 // J̇q̇ at a point = d/dt (J(q + t q̇) q̇) at t = 0 (q̈ = 0), central differences; checked for
 // the classical recursion (pointJdotQdot, every body) and the spatial one (updateModel).
 TEST(ModelKinematics, JdotQdotMatchesFiniteDifferenceOfJqdAlongQd) {
