@@ -5,13 +5,14 @@
 #include <cmath>
 
 #include "lwr/control/contact_point.hpp"
+#include "lwr/math/finite.hpp"
 #include "lwr/model/algorithms.hpp"
 
 namespace lwr::control {
 namespace {
 
 bool validTorqueBox(const Vec7<double>& lo, const Vec7<double>& hi) {
-  return lo.allFinite() && hi.allFinite() && (lo.array() <= hi.array()).all();
+  return lwr::allFinite(lo) && lwr::allFinite(hi) && (lo.array() <= hi.array()).all();
 }
 
 bool validParams(const ArmPairParams& p) {

@@ -3,12 +3,14 @@
 
 #include <cmath>
 
+#include "lwr/math/finite.hpp"
+
 namespace lwr::control {
 
 bool replaceNonFiniteTorque(Vec7<double>& tau_Nm, const Vec7<double>& fallback_Nm) {
-  if (tau_Nm.allFinite()) return false;
+  if (lwr::allFinite(tau_Nm)) return false;
   tau_Nm = fallback_Nm;
-  if (!tau_Nm.allFinite()) tau_Nm.setZero();
+  if (!lwr::allFinite(tau_Nm)) tau_Nm.setZero();
   return true;
 }
 

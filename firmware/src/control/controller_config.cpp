@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "lwr/math/finite.hpp"
+
 namespace lwr::control {
 
 namespace {
@@ -14,19 +16,20 @@ bool nonNegative(double x) { return finite(x) && x >= 0.0; }
 bool inRange(double x, double upper) { return nonNegative(x) && x < upper; }
 
 bool validTask(const ControllerConfig& c) {
-  if (!c.gains.kp.allFinite() || !c.gains.kd.allFinite() || (c.gains.kp.array() < 0.0).any() ||
-      (c.gains.kd.array() < 0.0).any())
+  if (!lwr::allFinite(c.gains.kp) || !lwr::allFinite(c.gains.kd) ||
+      (c.gains.kp.array() < 0.0).any() || (c.gains.kd.array() < 0.0).any())
     return false;
-  if (!c.Qt.allFinite() || (c.Qt.array() < 0.0).any()) return false;
-  if (!c.Qr.allFinite() || !(c.Qr.array() > 0.0).all()) return false;
+  if (!lwr::allFinite(c.Qt) || (c.Qt.array() < 0.0).any()) return false;
+  if (!lwr::allFinite(c.Qr) || !(c.Qr.array() > 0.0).all()) return false;
   if (!(finite(c.epsilon) && c.epsilon > 0.0)) return false;
   if (!nonNegative(c.null_damping_1_s)) return false;
   return !c.time_scaling.enabled || valid(c.time_scaling);
 }
 
 bool validLimits(const JointLimitParams& l) {
-  if (!l.q_min_rad.allFinite() || !l.q_max_rad.allFinite() || !l.qd_max_rad_s.allFinite() ||
-      !l.tau_max_Nm.allFinite() || !l.brake_decel_rad_s2.allFinite())
+  if (!lwr::allFinite(l.q_min_rad) || !lwr::allFinite(l.q_max_rad) ||
+      !lwr::allFinite(l.qd_max_rad_s) || !lwr::allFinite(l.tau_max_Nm) ||
+      !lwr::allFinite(l.brake_decel_rad_s2))
     return false;
   if (!(l.q_max_rad.array() > l.q_min_rad.array()).all()) return false;
   if (!(l.qd_max_rad_s.array() > 0.0).all() || !(l.tau_max_Nm.array() > 0.0).all() ||
@@ -40,7 +43,7 @@ bool validSafety(const ControllerConfig& c) {
   if (!valid(c.energy)) return false;
   if (!valid(c.command_timing)) return false;
   if (isConeVariant(c.energy.variant) && c.command_timing.hold_ticks > 0) return false;
-  if (!c.ee_capsule_a_m.allFinite() || !c.ee_capsule_b_m.allFinite()) return false;
+  if (!lwr::allFinite(c.ee_capsule_a_m) || !lwr::allFinite(c.ee_capsule_b_m)) return false;
   if (!nonNegative(c.ee_radius_m)) return false;
   if (!(nonNegative(c.brake_damping_1_s) && c.brake_damping_1_s * c.dt_s < 1.0)) return false;
   if (!nonNegative(c.q_tolerance_rad)) return false;

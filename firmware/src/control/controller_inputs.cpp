@@ -5,6 +5,7 @@
 
 #include "lwr/control/braking.hpp"
 #include "lwr/control/controller.hpp"
+#include "lwr/math/finite.hpp"
 
 namespace lwr::control {
 
@@ -45,8 +46,8 @@ JointReading Controller::readJointState(const hal::JointStateMsg& js) {
   if (!js.valid) {
     r.faults = kJointStateInvalid;
     r.usable = false;
-  } else if (!std::isfinite(js.stamp_s) || !js.q_rad.allFinite() ||
-             (qd_measured && !js.qd_rad_s.allFinite())) {
+  } else if (!std::isfinite(js.stamp_s) || !lwr::allFinite(js.q_rad) ||
+             (qd_measured && !lwr::allFinite(js.qd_rad_s))) {
     r.faults = kJointStateNonFinite;
     r.usable = false;
   } else if (history_.have_joint_stamp && !(js.stamp_s > history_.last_joint_stamp_s)) {
@@ -158,7 +159,7 @@ bool Controller::brakeFromPrediction(double now_s, Vec7<double>& tau_Nm) {
   }
   if (now_s - s.started_s > cfg_.joint_dead_reckoning.max_duration_s) {
     tau_Nm = s.g.cwiseMax(-cfg_.limits.tau_max_Nm).cwiseMin(cfg_.limits.tau_max_Nm);
-    return s.g.allFinite();
+    return lwr::allFinite(s.g);
   }
   if (!advanceDeadReckoning(s, h.acting_tau, now_s)) return false;
   if (!ok(updateModel(model_, data_, s.q_rad, s.qd_rad_s)) || !data_.cholesky_ok) return false;
@@ -168,7 +169,7 @@ bool Controller::brakeFromPrediction(double now_s, Vec7<double>& tau_Nm) {
   s.g = data_.g;
   tau_Nm = dampedBrakingTorque(data_.g, data_.b, data_.M, s.qd_rad_s, cfg_.limits.tau_max_Nm,
                                cfg_.brake_damping_1_s);
-  return tau_Nm.allFinite();
+  return lwr::allFinite(tau_Nm);
 }
 
 // The model of this tick is unusable (update, payload terms or Cholesky failed): brake

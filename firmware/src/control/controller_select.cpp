@@ -6,6 +6,7 @@
 
 #include "lwr/control/controller.hpp"
 #include "lwr/control/obstacle_filter.hpp"
+#include "lwr/math/finite.hpp"
 
 namespace lwr::control {
 
@@ -43,7 +44,7 @@ bool conesAccept(const QpProblem& p, const Vec7<double>& x, double rel) {
 
 // A solver point is applied only if it satisfies every hard constraint (to rel).
 bool pointSatisfiesConstraints(const QpProblem& p, const Vec7<double>& x, double rel) {
-  if (!x.allFinite()) return false;
+  if (!lwr::allFinite(x)) return false;
   return boxAccepts(p, x, rel) && rowsAccept(p, x, rel) && conesAccept(p, x, rel);
 }
 
@@ -140,7 +141,7 @@ bool Controller::solveRetreat(const Row7<double>& a, const Vec7<double>& tau_ref
   const double a_norm = a.norm();
   const double tau_norm = cfg_.limits.tau_max_Nm.norm();
   // J_C ~ 0 (C cannot move along n, or m_eq = 1e9 fallback): nothing to retreat with.
-  if (!(a_norm > 1e-9) || !std::isfinite(a_norm) || !tau_ref.allFinite()) return false;
+  if (!(a_norm > 1e-9) || !std::isfinite(a_norm) || !lwr::allFinite(tau_ref)) return false;
   QpProblem& p = qp_.retreat_problem;
   const QpProblem& tracking = qp_.problem;
   p.lb = tracking.lb;

@@ -5,6 +5,7 @@
 
 #include "lwr/common/status.hpp"
 #include "lwr/control/fault_flags.hpp"
+#include "lwr/math/finite.hpp"
 
 namespace lwr::control {
 
@@ -19,10 +20,10 @@ bool shapePlausible(const hal::ObstacleMsg& o) {
     case hal::ObstacleShape::kSphere:
       return lengthPlausible(o.radius_m);
     case hal::ObstacleShape::kCapsule:
-      return lengthPlausible(o.radius_m) && o.segment_end_m.allFinite() &&
+      return lengthPlausible(o.radius_m) && lwr::allFinite(o.segment_end_m) &&
              o.segment_end_m.cwiseAbs().maxCoeff() < kMaxCoord_m;
     case hal::ObstacleShape::kBox:
-      return o.half_extents_m.allFinite() && (o.half_extents_m.array() >= 0.0).all() &&
+      return lwr::allFinite(o.half_extents_m) && (o.half_extents_m.array() >= 0.0).all() &&
              o.half_extents_m.maxCoeff() < kMaxCoord_m;
   }
   return false;
@@ -31,8 +32,8 @@ bool shapePlausible(const hal::ObstacleMsg& o) {
 }  // namespace
 
 bool obstacleContentPlausible(const hal::ObstacleMsg& o, double max_speed_m_s) {
-  if (!std::isfinite(o.stamp_s) || !o.position_m.allFinite()) return false;
-  if (o.has_velocity && !o.velocity_m_s.allFinite()) return false;
+  if (!std::isfinite(o.stamp_s) || !lwr::allFinite(o.position_m)) return false;
+  if (o.has_velocity && !lwr::allFinite(o.velocity_m_s)) return false;
   if (!(o.position_m.cwiseAbs().maxCoeff() < kMaxCoord_m)) return false;
   if (o.has_velocity && !(o.velocity_m_s.norm() <= max_speed_m_s)) return false;
   return shapePlausible(o);

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "lwr/common/types.hpp"
+#include "lwr/math/finite.hpp"
 
 namespace lwr::control {
 
@@ -15,11 +16,11 @@ inline Vec7<double> dampedBrakingTorque(const Vec7<double>& g, const Mat7<double
                                         const Vec7<double>& qd, const Vec7<double>& tau_max_Nm,
                                         double damping_1_s) {
   Vec7<double> gc = g;
-  if (!gc.allFinite()) gc.setZero();
+  if (!lwr::allFinite(gc)) gc.setZero();
   gc = gc.cwiseMax(-tau_max_Nm).cwiseMin(tau_max_Nm);
   Vec7<double> damp = Vec7<double>::Zero();
-  if (qd.allFinite() && M.allFinite()) damp = -damping_1_s * (M * qd);
-  if (!damp.allFinite()) damp.setZero();
+  if (lwr::allFinite(qd) && lwr::allFinite(M)) damp = -damping_1_s * (M * qd);
+  if (!lwr::allFinite(damp)) damp.setZero();
   double s = 1.0;
   for (int i = 0; i < kDof; ++i) {
     const double room = damp(i) > 0.0 ? tau_max_Nm(i) - gc(i) : tau_max_Nm(i) + gc(i);
@@ -41,7 +42,7 @@ inline Vec7<double> dampedBrakingTorque(const Vec7<double>& g, const Mat7<double
 inline Vec7<double> dampedBrakingTorque(const Vec7<double>& g, const Vec7<double>& b,
                                         const Mat7<double>& M, const Vec7<double>& qd,
                                         const Vec7<double>& tau_max_Nm, double damping_1_s) {
-  if (b.allFinite() && g.allFinite() && qd.allFinite()) {
+  if (lwr::allFinite(b) && lwr::allFinite(g) && lwr::allFinite(qd)) {
     const Vec7<double> compensated = dampedBrakingTorque(b, M, qd, tau_max_Nm, damping_1_s);
     const double power_W = qd.dot(compensated - g);
     if (power_W <= 0.0) return compensated;

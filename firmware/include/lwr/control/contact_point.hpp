@@ -11,6 +11,7 @@
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
 #include "lwr/control/obstacle_geometry.hpp"
+#include "lwr/math/finite.hpp"
 #include "lwr/model/algorithms.hpp"
 #include "lwr/model/model.hpp"
 
@@ -77,7 +78,7 @@ struct ContactPointTerms {
                                               const Vec3<double>& n, const Vec7<double>& qd,
                                               ContactPointTerms& out) {
   if (body < 0 || body > kDof) return Status::kInvalidArgument;
-  if (!c_m.allFinite()) return Status::kNonFiniteInput;
+  if (!lwr::allFinite(c_m)) return Status::kNonFiniteInput;
   PointBiasChain<double> chain;
   const Status st = pointBiasChain(model, data, qd, chain);
   if (!ok(st)) return st;

@@ -18,6 +18,7 @@
 
 #include "lwr/common/types.hpp"
 #include "lwr/control/joint_prediction.hpp"
+#include "lwr/math/finite.hpp"
 
 namespace lwr::control {
 
@@ -63,11 +64,11 @@ inline void startDeadReckoning(DeadReckoningState& s, const Vec7<double>& q_rad,
 [[nodiscard]] inline bool advanceDeadReckoning(DeadReckoningState& s,
                                                const Vec7<double>& acting_tau_Nm, double now_s) {
   const double dt_s = now_s - s.t_s;
-  if (!(dt_s > 0.0)) return s.q_rad.allFinite() && s.qd_rad_s.allFinite();
+  if (!(dt_s > 0.0)) return lwr::allFinite(s.q_rad) && lwr::allFinite(s.qd_rad_s);
   const Vec7<double> qdd = s.Minv * (acting_tau_Nm - s.b);
   advanceJointState(dt_s, qdd, s.q_rad, s.qd_rad_s);
   s.t_s = now_s;
-  return s.q_rad.allFinite() && s.qd_rad_s.allFinite();
+  return lwr::allFinite(s.q_rad) && lwr::allFinite(s.qd_rad_s);
 }
 
 }  // namespace lwr::control

@@ -39,6 +39,7 @@
 #include "lwr/control/command_timing.hpp"
 #include "lwr/control/tick_dynamics.hpp"
 #include "lwr/linalg/cholesky.hpp"
+#include "lwr/math/finite.hpp"
 
 namespace lwr::control {
 
@@ -199,7 +200,7 @@ inline double predictedApproachVelocity(const TickDynamics& dyn, const EnergyCon
     const double ub_j = velocity_margin_m_s / (j * dt_s) + a_dot_b - drift_ticks * c.jdot_qd_n_m_s2;
     ub = j == 1 ? ub_j : std::fmin(ub, ub_j);
   }
-  return (a.allFinite() && std::isfinite(ub)) ? Status::kOk : Status::kNonFiniteInput;
+  return (lwr::allFinite(a) && std::isfinite(ub)) ? Status::kOk : Status::kNonFiniteInput;
 }
 
 // The paper's timing: the command acts at once, over one tick.
@@ -256,7 +257,7 @@ template <int CD>
     solveLowerInPlace(L3, whitened_J_v);
     cone.d = std::fmax(0.0, cone.d - coneVelocityMargin<3>(whitened_J_v, c.qd_error_bound_rad_s));
   }
-  return (cone.F.allFinite() && cone.g.allFinite()) ? Status::kOk : Status::kNonFiniteInput;
+  return (lwr::allFinite(cone.F) && lwr::allFinite(cone.g)) ? Status::kOk : Status::kNonFiniteInput;
 }
 
 // Variant kArmKineticCone (CD >= 7), from the Cholesky factor L of M.
@@ -281,7 +282,7 @@ template <int CD>
     const Mat7<double> Lt = dyn.L.transpose();
     cone.d = std::fmax(0.0, cone.d - coneVelocityMargin<kDof>(Lt, qd_error_bound_rad_s));
   }
-  return (cone.F.allFinite() && cone.g.allFinite()) ? Status::kOk : Status::kNonFiniteInput;
+  return (lwr::allFinite(cone.F) && lwr::allFinite(cone.g)) ? Status::kOk : Status::kNonFiniteInput;
 }
 
 template <int CD>

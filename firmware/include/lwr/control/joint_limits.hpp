@@ -33,6 +33,7 @@
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
 #include "lwr/control/tick_dynamics.hpp"
+#include "lwr/math/finite.hpp"
 #include "lwr/model/robot_params.hpp"
 
 namespace lwr::control {
@@ -169,9 +170,9 @@ struct JointLimitRows {
 [[nodiscard]] inline Status jointLimitRows(const JointLimitParams& p, const TickDynamics& dyn,
                                            const JointStateUncertainty& u, JointLimitRows& rows) {
   const double dt_s = dyn.dt_s;
-  if (!(dt_s > 0.0) || !dyn.q_rad.allFinite() || !dyn.qd_rad_s.allFinite() ||
-      !dyn.Minv.allFinite() || !dyn.b.allFinite() || !u.q_rad.allFinite() ||
-      !u.qd_rad_s.allFinite())
+  if (!(dt_s > 0.0) || !lwr::allFinite(dyn.q_rad) || !lwr::allFinite(dyn.qd_rad_s) ||
+      !lwr::allFinite(dyn.Minv) || !lwr::allFinite(dyn.b) || !lwr::allFinite(u.q_rad) ||
+      !lwr::allFinite(u.qd_rad_s))
     return Status::kNonFiniteInput;
   Vec7<double> lo, hi;
   jointAccelerationBounds(p, dyn.q_rad, dyn.qd_rad_s, dt_s, u, lo, hi);

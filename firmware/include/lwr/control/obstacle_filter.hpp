@@ -59,6 +59,7 @@
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
 #include "lwr/hal/messages.hpp"
+#include "lwr/math/finite.hpp"
 
 namespace lwr::control {
 
@@ -144,10 +145,10 @@ inline double steadyStateFilteredSigma(double sigma_m, double alpha) {
   if (!valid(prm)) return Status::kInvalidArgument;
   const bool capsule = m.shape == hal::ObstacleShape::kCapsule;
   const bool box = m.shape == hal::ObstacleShape::kBox;
-  if (!std::isfinite(m.stamp_s) || !m.position_m.allFinite() ||
-      (capsule && !m.segment_end_m.allFinite()) ||
-      (m.has_velocity && !m.velocity_m_s.allFinite()) || (!box && !std::isfinite(m.radius_m)) ||
-      (box && !m.half_extents_m.allFinite()))
+  if (!std::isfinite(m.stamp_s) || !lwr::allFinite(m.position_m) ||
+      (capsule && !lwr::allFinite(m.segment_end_m)) ||
+      (m.has_velocity && !lwr::allFinite(m.velocity_m_s)) || (!box && !std::isfinite(m.radius_m)) ||
+      (box && !lwr::allFinite(m.half_extents_m)))
     return Status::kNonFiniteInput;
   const Vec3<double> z1 = capsule ? m.segment_end_m : m.position_m;
   const double radius = box ? 0.0 : m.radius_m;

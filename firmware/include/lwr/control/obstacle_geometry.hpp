@@ -24,6 +24,7 @@
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
 #include "lwr/hal/messages.hpp"
+#include "lwr/math/finite.hpp"
 
 namespace lwr::control {
 
@@ -228,15 +229,15 @@ inline double closestOnSegmentToBox(const Vec3<double>& a, const Vec3<double>& b
 // The end-effector capsule (in base frame) against one obstacle.
 [[nodiscard]] inline Status closestPoints(const CapsuleGeom& robot, const ObstacleGeom& obs,
                                           const Vec3<double>& n_fallback, ClosestPoints& out) {
-  if (!robot.a.allFinite() || !robot.b.allFinite() || !std::isfinite(robot.radius_m) ||
-      !obs.p0.allFinite() || !obs.p1.allFinite() || !obs.half_extents_m.allFinite() ||
+  if (!lwr::allFinite(robot.a) || !lwr::allFinite(robot.b) || !std::isfinite(robot.radius_m) ||
+      !lwr::allFinite(obs.p0) || !lwr::allFinite(obs.p1) || !lwr::allFinite(obs.half_extents_m) ||
       !std::isfinite(obs.radius_m))
     return Status::kNonFiniteInput;
   if (robot.radius_m < 0.0 || obs.radius_m < 0.0 || (obs.half_extents_m.array() < 0.0).any())
     return Status::kOutOfRange;
   out.degenerate = false;
   Vec3<double> fb = n_fallback;
-  if (!fb.allFinite() || !(fb.norm() > 0.5)) fb = Vec3<double>::UnitX();
+  if (!lwr::allFinite(fb) || !(fb.norm() > 0.5)) fb = Vec3<double>::UnitX();
   fb.normalize();
 
   if (obs.shape == hal::ObstacleShape::kBox) {

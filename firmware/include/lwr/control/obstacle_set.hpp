@@ -12,6 +12,7 @@
 #include "lwr/control/obstacle_geometry.hpp"
 #include "lwr/hal/body_region.hpp"
 #include "lwr/hal/messages.hpp"
+#include "lwr/math/finite.hpp"
 
 namespace lwr::control {
 
@@ -48,7 +49,7 @@ struct ObstacleSet {
 
 // The velocity the energy terms credit: the measured one, or zero without one.
 [[nodiscard]] inline Vec3<double> creditedVelocity(const ObstaclePrimitive& p) {
-  return p.has_velocity && p.velocity_m_s.allFinite() ? p.velocity_m_s : Vec3<double>::Zero();
+  return p.has_velocity && lwr::allFinite(p.velocity_m_s) ? p.velocity_m_s : Vec3<double>::Zero();
 }
 
 // The HAL's single obstacle as one primitive of the given region.

@@ -32,6 +32,7 @@
 
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
+#include "lwr/math/finite.hpp"
 #include "lwr/model/algorithms.hpp"
 #include "lwr/model/model.hpp"
 
@@ -48,7 +49,7 @@ struct PayloadEstimatorParams {
 };
 
 [[nodiscard]] inline bool valid(const PayloadEstimatorParams& p) {
-  return p.com_m.allFinite() && p.com_m.norm() < 1.0 && std::isfinite(p.time_constant_s) &&
+  return lwr::allFinite(p.com_m) && p.com_m.norm() < 1.0 && std::isfinite(p.time_constant_s) &&
          p.time_constant_s > 0.0 && std::isfinite(p.max_rate_kg_s) && p.max_rate_kg_s > 0.0 &&
          std::isfinite(p.freeze_distance_m) && p.freeze_distance_m >= 0.0 &&
          std::isfinite(p.min_excitation_Nm_kg) && p.min_excitation_Nm_kg > 0.0;
@@ -110,15 +111,15 @@ struct PayloadSample {
                                             const Vec3<double>& gravity_m_s2, Vec7<double>& r,
                                             Vec7<double>& y) {
   if (!(std::isfinite(s.dt_s) && s.dt_s > 0.0)) return Status::kInvalidArgument;
-  if (!s.M.allFinite() || !s.b.allFinite() || !point.J_p.allFinite() ||
-      !point.jdot_qd_m_s2.allFinite() || !gravity_m_s2.allFinite() || !s.qd.allFinite() ||
-      !s.qd_prev.allFinite() || !s.tau_prev.allFinite())
+  if (!lwr::allFinite(s.M) || !lwr::allFinite(s.b) || !lwr::allFinite(point.J_p) ||
+      !lwr::allFinite(point.jdot_qd_m_s2) || !lwr::allFinite(gravity_m_s2) ||
+      !lwr::allFinite(s.qd) || !lwr::allFinite(s.qd_prev) || !lwr::allFinite(s.tau_prev))
     return Status::kNonFiniteInput;
   const Vec7<double> qdd = (s.qd - s.qd_prev) / s.dt_s;
   const Vec3<double> a_p = point.J_p * qdd + point.jdot_qd_m_s2;
   const Vec7<double> rr = s.tau_prev - s.M * qdd - s.b;
   const Vec7<double> yy = point.J_p.transpose() * (a_p - gravity_m_s2);
-  if (!rr.allFinite() || !yy.allFinite()) return Status::kNonFiniteInput;
+  if (!lwr::allFinite(rr) || !lwr::allFinite(yy)) return Status::kNonFiniteInput;
   r = rr;
   y = yy;
   return Status::kOk;
@@ -135,7 +136,7 @@ struct PayloadSample {
   if (!valid(p) || !(std::isfinite(m_max_kg) && m_max_kg >= 0.0) ||
       !(std::isfinite(dt_s) && dt_s > 0.0))
     return Status::kInvalidArgument;
-  if (!r.allFinite() || !y.allFinite()) return Status::kNonFiniteInput;
+  if (!lwr::allFinite(r) || !lwr::allFinite(y)) return Status::kNonFiniteInput;
   const double yr = y.dot(r), yy = y.squaredNorm();
   if (!std::isfinite(yr) || !std::isfinite(yy)) return Status::kNonFiniteInput;
   s.frozen = freeze;

@@ -20,6 +20,7 @@
 #include "lwr/common/types.hpp"
 #include "lwr/control/tick_dynamics.hpp"
 #include "lwr/control/trajectory.hpp"
+#include "lwr/math/finite.hpp"
 
 namespace lwr::control {
 
@@ -45,7 +46,7 @@ inline Vec6<double> poseError(const Pose<double>& desired, const Pose<double>& a
                                              const TaskGains& gains, Vec6<double>& xdd_c) {
   const Vec6<double> e = poseError(ref.pose, actual);
   xdd_c = ref.acceleration + gains.kd.cwiseProduct(ref.velocity - x_dot) + gains.kp.cwiseProduct(e);
-  return xdd_c.allFinite() ? Status::kOk : Status::kNonFiniteInput;
+  return lwr::allFinite(xdd_c) ? Status::kOk : Status::kNonFiniteInput;
 }
 
 // Weights of eq. 16: diagonals of Qt (6) and Qr (7), and eps.
@@ -69,7 +70,7 @@ struct TaskWeights {
   H = 0.5 * (H + H.transpose()).eval();  // exact symmetry for the solver
   f.noalias() = -2.0 * (QA.transpose() * r);
   f -= 2.0 * w.epsilon * w.Qr.cwiseProduct(tau_ref);
-  return (H.allFinite() && f.allFinite()) ? Status::kOk : Status::kNonFiniteInput;
+  return (lwr::allFinite(H) && lwr::allFinite(f)) ? Status::kOk : Status::kNonFiniteInput;
 }
 
 // The task residual g(tau) itself (for tests and logs).

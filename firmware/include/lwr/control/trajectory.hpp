@@ -18,6 +18,7 @@
 
 #include "lwr/common/status.hpp"
 #include "lwr/common/types.hpp"
+#include "lwr/math/finite.hpp"
 #include "lwr/math/portable_math.hpp"
 
 namespace lwr::control {
@@ -114,7 +115,7 @@ class Trajectory {
       return Status::kInvalidArgument;
     double period = 0.0;
     for (int i = 0; i < p.num_waypoints; ++i) {
-      if (!p.position_m[i].allFinite() || !p.rotation[i].allFinite())
+      if (!lwr::allFinite(p.position_m[i]) || !lwr::allFinite(p.rotation[i]))
         return Status::kNonFiniteInput;
       const double orth = (p.rotation[i].transpose() * p.rotation[i] - Mat3<double>::Identity())
                               .cwiseAbs()
@@ -138,7 +139,7 @@ class Trajectory {
 
   // Start the approach segment at time t0_s from the measured pose.
   [[nodiscard]] Status setStart(const Pose<double>& start, double t0_s) {
-    if (!start.R.allFinite() || !start.p.allFinite() || !std::isfinite(t0_s))
+    if (!lwr::allFinite(start.R) || !lwr::allFinite(start.p) || !std::isfinite(t0_s))
       return Status::kNonFiniteInput;
     start_ = start;
     t0_s_ = t0_s;

@@ -21,6 +21,7 @@
 
 #include "lwr/common/types.hpp"
 #include "lwr/control/joint_prediction.hpp"
+#include "lwr/math/finite.hpp"
 
 namespace lwr::control {
 
@@ -131,7 +132,7 @@ inline VelocityEstimate estimateVelocity(const VelocityEstimatorParams& p,
   e.qd_rad_s = sum / H_s;
   e.error_bound_rad_s.setConstant(2.0 * p.position_error_rad / H_s +
                                   0.5 * p.model_accel_error_rad_s2 * H_s);
-  e.ok = e.qd_rad_s.allFinite();
+  e.ok = lwr::allFinite(e.qd_rad_s);
   return e;
 }
 

@@ -22,6 +22,7 @@
 #include <cmath>
 
 #include "lwr/linalg/cholesky.hpp"
+#include "lwr/math/finite.hpp"
 #include "lwr/math/portable_math.hpp"
 #include "lwr/model/model.hpp"
 
@@ -40,12 +41,7 @@ namespace detail {
 
 template <typename Derived>
 [[nodiscard]] bool allFinite(const Eigen::MatrixBase<Derived>& x) {
-  for (int i = 0; i < x.rows(); ++i) {
-    for (int j = 0; j < x.cols(); ++j) {
-      if (!std::isfinite(x(i, j))) return false;
-    }
-  }
-  return true;
+  return lwr::allFinite(x);
 }
 
 // q within the model's sanity bound (finite and |q| <= q_abs_max_rad).

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "lwr/math/finite.hpp"
 #include "lwr/qp/constraints.hpp"
 #include "lwr/qp/dual_active_set.hpp"
 #include "lwr/qp/factorization.hpp"
@@ -49,7 +50,7 @@ bool coneCurvature(const Problem<N, M, NC, CD>& p, const Workspace<N, M, NC, CD>
   const double rad = cn.c.dot(ws.cone.xk) + cn.d;
   const double s = ws.cone.mu[i] / ((rad > tol::kCurvatureRadiusRel * nw && rad < nw) ? rad : nw);
   Hc = s * (PF.transpose() * PF);
-  return Hc.allFinite();
+  return lwr::allFinite(Hc);
 }
 
 // H_k = H + sum mu_i grad^2 h_i(x_k), f_k = f - (sum mu_i grad^2 h_i(x_k)) x_k.

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "lwr/math/finite.hpp"
 #include "lwr/qp/array_extent.hpp"
 #include "lwr/qp/constraints.hpp"
 #include "lwr/qp/problem.hpp"
@@ -149,12 +150,12 @@ void keepWarmStart(Workspace<N, M, NC, CD>& ws, const Eigen::Matrix<double, N, 1
 template <int N, int M, int NC, int CD>
 void bestKnownPoint(const Problem<N, M, NC, CD>& p, const Workspace<N, M, NC, CD>& ws,
                     const Settings& st, Eigen::Matrix<double, N, 1>& x) {
-  const double v_last = x.allFinite() ? maxViolation(p, ws.cons, x) : kInf;
+  const double v_last = lwr::allFinite(x) ? maxViolation(p, ws.cons, x) : kInf;
   if (!(v_last <= st.feasibility_tol) && ws.warm.valid) {
     const double v_warm = maxViolation(p, ws.cons, ws.warm.x);
     if (v_warm <= st.feasibility_tol) x = ws.warm.x;
   }
-  if (!x.allFinite()) clipToBox(p, x);
+  if (!lwr::allFinite(x)) clipToBox(p, x);
 }
 
 // Solution of a solve that ended with status (kOptimal / kIterationLimit) at ws.x.
