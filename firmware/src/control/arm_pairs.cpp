@@ -179,6 +179,19 @@ void markUnused(ArmPairTerm& t) {
 
 }  // namespace
 
+ArmPairTerms::ArmPairTerms() { resetArmPairTerms(*this); }
+
+void resetArmPairTerms(ArmPairTerms& terms) {
+  for (int i = 0; i < kNumArmPairs; ++i) {
+    ArmPairTerm& t = terms.pair[static_cast<std::size_t>(i)];
+    t = ArmPairTerm{};
+    t.body = static_cast<std::uint8_t>(i / kMaxObstaclePrimitives);
+    t.primitive = static_cast<std::uint8_t>(i % kMaxObstaclePrimitives);
+  }
+  terms.selection = EnergyRowSelection{};
+  terms.visited_primitives = 0;
+}
+
 double worstApproachVelocity(const ArmPairTerm& t, const TickDynamics& dyn,
                              const Vec7<double>& tau_min_Nm, const Vec7<double>& tau_max_Nm,
                              double max_obstacle_accel_m_s2) {
@@ -203,9 +216,11 @@ Status computeArmPairTerms(const ArmPairTick& tick, const ArmPairParams& params,
   PointBiasChain<double> chain;
   Status chain_status = Status::kOk;
   bool chain_done = false;
+  const int visit = out.visited_primitives > used ? out.visited_primitives : used;
+  out.visited_primitives = used;
   for (int k = 0; k < kNumArmBodies; ++k) {
     const ArmBody& body = tick.bodies.body[static_cast<std::size_t>(k)];
-    for (int j = 0; j < kMaxObstaclePrimitives; ++j) {
+    for (int j = 0; j < visit; ++j) {
       ArmPairTerm& t = out.pair[static_cast<std::size_t>(armPairIndex(k, j))];
       const ObstaclePrimitive& prim = tick.obstacles.primitive[static_cast<std::size_t>(j)];
       if (j >= used || !prim.valid || (params.skip_tool && k == kToolArmBody)) {

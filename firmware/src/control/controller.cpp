@@ -65,9 +65,7 @@ void Controller::reset() {
   resetJointFreeze(joint_freeze_);
   dead_reckoning_ = DeadReckoningState{};
   obstacle_.reset();
-  // Pair by pair: a whole ArmPairTerms{} temporary (22 KB) would sit on the stack.
-  for (ArmPairTerm& t : arm_pairs_.pair) t = ArmPairTerm{};
-  arm_pairs_.selection = EnergyRowSelection{};
+  resetArmPairTerms(arm_pairs_);
   payload_ = PayloadTracking{};
   velocity_ = VelocityTracking{};
   task_.phase.reset(0.0);

@@ -125,13 +125,17 @@ bool Controller::armRowsStage(const TickDynamics& dyn, double now_s, const Obsta
     return false;
   }
   QpProblem& p = qp_.problem;
+  // One contact for all rows (constructing one a row zeroed its J_v and vectors each time):
+  // every field the row reads is set below; the obstacle's acceleration, age and top speed
+  // stay 0 (the link's own velocity, armPairParams).
+  EnergyContact c;
   for (int r = 0; r < sel.count; ++r) {
     const ArmPairTerm& t = arm_pairs_.pair[sel.pair[static_cast<std::size_t>(r)]];
-    EnergyContact c;
     c.J_C = t.J_C;
     c.jdot_qd_n_m_s2 = t.jdot_qd_n_m_s2;
     c.m_eq_kg = t.m_eq_kg;
-    c.obstacle_velocity_n_m_s = 0.0;  // the link's own velocity (armPairParams)
+    c.obstacle_velocity_n_m_s = 0.0;       // the link's own velocity (armPairParams)
+    c.normal_uncertainty_speed_m_s = 0.0;  // robustLinkContact sets it with the filter on
     c.qd_error_bound_rad_s = velocity_.error_bound_rad_s;
     c.joint_velocity_uncertainty_speed_m_s = t.J_C.cwiseAbs().dot(velocity_.error_bound_rad_s);
     Row7<double> a;

@@ -101,7 +101,9 @@ bool Controller::assembleTrackingQp(const TickDynamics& dyn, const TickDynamics&
   p.A.bottomRows<kQpArmRows>().setZero();
   p.lbA.tail<kQpArmRows>().setConstant(-qp::kInf);
   p.ubA.tail<kQpArmRows>().setConstant(qp::kInf);
-  p.cones[0] = qp::Cone<kQpVars, kQpConeDim>{};
+  // Disabled, not cleared: no reader looks at a disabled cone's data (validProblem, the
+  // solver, the acceptance tests), and clearing it cost ~320 instructions a tick on the M7.
+  p.cones[0].enabled = false;
   return true;
 }
 

@@ -154,7 +154,7 @@ bool Controller::solveRetreat(const Row7<double>& a, const Vec7<double>& tau_ref
   p.A.row(kQpEnergyRow).setZero();
   p.lbA(kQpEnergyRow) = -qp::kInf;
   p.ubA(kQpEnergyRow) = qp::kInf;
-  p.cones[0] = qp::Cone<kQpVars, kQpConeDim>{};
+  p.cones[0].enabled = false;  // as in assembleTrackingQp: its data is never read
   p.H.setIdentity();
   const double w = kRetreatWeight * tau_norm / a_norm;
   p.f = w * a.transpose() - tau_ref;

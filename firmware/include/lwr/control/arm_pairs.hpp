@@ -148,10 +148,21 @@ struct EnergyRowSelection {
   bool overflow = false;  // needing > kMaxEnergyRows: some pair is unconstrained
 };
 
+// Every pair holds its body and primitive index; one that is not evaluated has evaluated =
+// dynamic = needs_row = false, its other fields are those of its last evaluation, if any.
 struct ArmPairTerms {
-  std::array<ArmPairTerm, kNumArmPairs> pair{};  // index body * kMaxObstaclePrimitives + j
+  ArmPairTerms();                              // resetArmPairTerms
+  std::array<ArmPairTerm, kNumArmPairs> pair;  // index body * kMaxObstaclePrimitives + j
   EnergyRowSelection selection;
+  // The primitive slots the last call looked at (usedPrimitives of its set): the slots
+  // from there on are already marked unused, so a call visits only its own slots and
+  // those the last call used (with one primitive, 8 of the 64 pairs).
+  int visited_primitives = 0;
 };
+
+// Every pair to ArmPairTerm{} with its indices, no selection, nothing visited (in place:
+// an ArmPairTerms{} temporary, 22 KB, would sit on the stack).
+void resetArmPairTerms(ArmPairTerms& terms);
 
 [[nodiscard]] constexpr int armPairIndex(int body, int primitive) {
   return body * kMaxObstaclePrimitives + primitive;
