@@ -395,4 +395,11 @@ TEST(ControllerConfigFaults, TickBudgetFollowsTheEnergyVariant) {
               cone ? qp::kControllerConeTickWork : qp::kControllerTickWork)
         << toString(v);
   }
+  // The whole-arm rows (signed row only) have their own, smaller budget.
+  ControllerConfig cfg;
+  cfg.whole_arm.enabled = true;
+  Controller ctrl;
+  ASSERT_EQ(ctrl.configure(cfg, traj), Status::kOk);
+  EXPECT_EQ(ctrl.solverSettings().max_work, qp::kControllerWholeArmTickWork);
+  EXPECT_LT(qp::kControllerWholeArmTickWork, qp::kControllerTickWork);
 }

@@ -183,7 +183,8 @@ add_test(NAME target_replay_random
 if(LWR_PLATFORM STREQUAL "cortex_m7")
   # The tick certificate: every unit of every replayed solve within its price, the bound
   # (measured fixed terms + the tick's work budget) <= 160 000 instructions for the signed
-  # energy row and <= 320 000 for the cone variants, every replayed step within it.
+  # energy row (with or without the whole-arm rows) and <= 320 000 for the cone variants,
+  # every replayed step within it.
   add_test(NAME target_tick_certificate
     COMMAND target_replay ${LWR_REPLAY_DIR}/certificate.bundle certificate)
   set_tests_properties(target_tick_certificate PROPERTIES LABELS "targets;replay;budget"

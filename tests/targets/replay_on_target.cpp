@@ -20,7 +20,8 @@
 //     instructions; "equivalence" checks the outputs only; "certificate" (M7 image) also
 //     times every unit of work of every solve (work_probe_recorder.hpp), prints the terms
 //     of the certified tick bound and fails when a unit exceeds its price, a bound exceeds
-//     its limit (160 000 instructions for the signed energy row, 320 000 for the cones)
+//     its limit (160 000 instructions for the signed energy row, with or without the
+//     whole-arm rows, 320 000 for the cones)
 //     or a step exceeds its bound.
 // The M7 image reports instructions worst/median/p99 over all ticks (and over the binding
 // ticks and the ticks with 4 or more energy rows). Exit 77 = pack missing (CTest: skipped, or
@@ -400,13 +401,13 @@ int replayTrace(File f, const Args& a) {
 
 // The terms of the certified tick bound, term by term, and its checks (M7 image).
 [[maybe_unused]] void reportCertificate() {
-  // The whole-arm class is held to the step budget only (its link pairs do not fit half of
-  // the tick yet: docs/targets.md §4).
+  // The cone variants are held to the step budget (their multiplier search does not fit
+  // half of the tick: docs/targets.md §4); the other two classes to half of it.
   const char* names[tgt::kCertificateClasses] = {"row", "cone", "whole_arm"};
   const char* titles[tgt::kCertificateClasses] = {"signed energy row or none", "cone variants",
                                                   "signed energy row with the whole-arm rows"};
   const std::uint64_t limits[tgt::kCertificateClasses] = {kCertifiedBoundLimit, kBudgetInstructions,
-                                                          kBudgetInstructions};
+                                                          kCertifiedBoundLimit};
   tgt::UnitMaxima units;  // both classes: the same solver code
   for (int cls = 0; cls < tgt::kCertificateClasses; ++cls) {
     // The whole-arm class runs the signed row's solves (same settings and code): their head,

@@ -163,10 +163,10 @@ class WorkProbeRecorder {
   std::uint64_t solves_in_tick_ = 0, tick_work_ = 0;
 };
 
-// The work budget of a budget class (0: the signed row or none, 1: the cone variants; 2, the
-// signed row with the whole-arm rows, has the signed row's).
+// The work budget of a budget class (0: the signed row or none, 1: the cone variants, 2: the
+// signed row with the whole-arm rows).
 inline std::uint64_t tickWork(int cls) {
-  return static_cast<std::uint64_t>(qp::controllerSettings(cls == 1).max_work);
+  return static_cast<std::uint64_t>(qp::controllerSettings(cls == 1, cls == 2).max_work);
 }
 
 // The class of a configuration.

@@ -42,8 +42,11 @@ Status Controller::configure(const ControllerConfig& cfg, const TrajectoryParams
   std::array<double, kNumArmLinkBodies> link_radius_m{};
   link_radius_m.fill(cfg.whole_arm.link_radius_m);
   arm_bodies_ = makeArmBodies(model_, link_radius_m, tool);
-  // The tick's work budget follows the energy variant (qp/instantiations.hpp).
-  qp_.settings.max_work = qp::controllerSettings(isConeVariant(cfg.energy.variant)).max_work;
+  // The tick's work budget follows the energy variant and the whole-arm rows
+  // (qp/instantiations.hpp; the cone variants refuse the rows).
+  qp_.settings.max_work =
+      qp::controllerSettings(isConeVariant(cfg.energy.variant), cfg.whole_arm.enabled).max_work;
+  qp_.retreat_reserve_work = cfg.whole_arm.enabled ? qp::kControllerWholeArmRetreatWork : 0;
   configured_ = true;
   reset();
   return Status::kOk;

@@ -20,7 +20,11 @@ void inverseFromCholesky(const Mat7<double>& L, Mat7<double>& Linv, Mat7<double>
     L.triangularView<Eigen::Lower>().solveInPlace(col);
     Linv.col(j) = col;
   }
-  Minv.noalias() = Linv.transpose() * Linv;
+  // M^-1 = L^-T L^-1, the upper triangle and its mirror: each entry is the dot product of
+  // two columns, the same sum as Eigen's (coefficient-based) product forms for (i, j) and
+  // for (j, i), so the bits are those of Linv.transpose() * Linv.
+  for (int i = 0; i < kDof; ++i)
+    for (int j = i; j < kDof; ++j) Minv(i, j) = Minv(j, i) = Linv.col(i).dot(Linv.col(j));
 }
 
 }  // namespace

@@ -12,15 +12,24 @@
 
 namespace lwr::control {
 
-inline Vec7<double> dampedBrakingTorque(const Vec7<double>& g, const Mat7<double>& M,
-                                        const Vec7<double>& qd, const Vec7<double>& tau_max_Nm,
-                                        double damping_1_s) {
-  Vec7<double> gc = g;
-  if (!lwr::allFinite(gc)) gc.setZero();
-  gc = gc.cwiseMax(-tau_max_Nm).cwiseMin(tau_max_Nm);
+namespace detail {
+
+// -kappa M qd, or 0 if that is not finite.
+inline Vec7<double> brakingDamping(const Mat7<double>& M, const Vec7<double>& qd,
+                                   double damping_1_s) {
   Vec7<double> damp = Vec7<double>::Zero();
   if (lwr::allFinite(qd) && lwr::allFinite(M)) damp = -damping_1_s * (M * qd);
   if (!lwr::allFinite(damp)) damp.setZero();
+  return damp;
+}
+
+// g (0 if not finite) clipped to the limits, plus the largest s in [0, 1] of damp that stays
+// within them.
+inline Vec7<double> scaledBrakingTorque(const Vec7<double>& g, const Vec7<double>& damp,
+                                        const Vec7<double>& tau_max_Nm) {
+  Vec7<double> gc = g;
+  if (!lwr::allFinite(gc)) gc.setZero();
+  gc = gc.cwiseMax(-tau_max_Nm).cwiseMin(tau_max_Nm);
   double s = 1.0;
   for (int i = 0; i < kDof; ++i) {
     const double room = damp(i) > 0.0 ? tau_max_Nm(i) - gc(i) : tau_max_Nm(i) + gc(i);
@@ -29,6 +38,14 @@ inline Vec7<double> dampedBrakingTorque(const Vec7<double>& g, const Mat7<double
   }
   if (!(s >= 0.0)) s = 0.0;
   return gc + s * damp;
+}
+
+}  // namespace detail
+
+inline Vec7<double> dampedBrakingTorque(const Vec7<double>& g, const Mat7<double>& M,
+                                        const Vec7<double>& qd, const Vec7<double>& tau_max_Nm,
+                                        double damping_1_s) {
+  return detail::scaledBrakingTorque(g, detail::brakingDamping(M, qd, damping_1_s), tau_max_Nm);
 }
 
 // Damped braking with the whole bias b = g + C(q, qd) qd compensated when that still only
@@ -42,12 +59,13 @@ inline Vec7<double> dampedBrakingTorque(const Vec7<double>& g, const Mat7<double
 inline Vec7<double> dampedBrakingTorque(const Vec7<double>& g, const Vec7<double>& b,
                                         const Mat7<double>& M, const Vec7<double>& qd,
                                         const Vec7<double>& tau_max_Nm, double damping_1_s) {
+  const Vec7<double> damp = detail::brakingDamping(M, qd, damping_1_s);  // once for both
   if (lwr::allFinite(b) && lwr::allFinite(g) && lwr::allFinite(qd)) {
-    const Vec7<double> compensated = dampedBrakingTorque(b, M, qd, tau_max_Nm, damping_1_s);
+    const Vec7<double> compensated = detail::scaledBrakingTorque(b, damp, tau_max_Nm);
     const double power_W = qd.dot(compensated - g);
     if (power_W <= 0.0) return compensated;
   }
-  return dampedBrakingTorque(g, M, qd, tau_max_Nm, damping_1_s);
+  return detail::scaledBrakingTorque(g, damp, tau_max_Nm);
 }
 
 }  // namespace lwr::control

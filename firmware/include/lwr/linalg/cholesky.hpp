@@ -21,8 +21,9 @@ enum class CholeskyScaling { kReciprocal, kDivide };
 template <typename S, int Dim, CholeskyScaling kScaling = CholeskyScaling::kReciprocal>
 [[nodiscard]] bool choleskyLower(const Eigen::Matrix<S, Dim, Dim>& A, S pivot_min,
                                  Eigen::Matrix<S, Dim, Dim>& L) {
-  Eigen::Matrix<S, Dim, Dim> factor = Eigen::Matrix<S, Dim, Dim>::Zero();
+  Eigen::Matrix<S, Dim, Dim> factor;  // every element is written below
   for (int j = 0; j < Dim; ++j) {
+    for (int i = 0; i < j; ++i) factor(i, j) = S(0);  // the strict upper triangle
     S d = A(j, j);
     for (int k = 0; k < j; ++k) d -= factor(j, k) * factor(j, k);
     if (!(d > pivot_min) || !std::isfinite(d)) return false;

@@ -187,7 +187,13 @@ double maxViolation(const Problem<N, M, NC, CD>& p, const ConstraintData<N, M, N
 // +-inf fail the comparison).
 template <typename Derived>
 bool finiteInRange(const Eigen::MatrixBase<Derived>& m) {
-  return (m.array().abs() <= tol::kMaxDataMagnitude).all();
+  // One compare an element (NaN and +-inf fail it), with an early exit: Eigen's
+  // array().abs() <= ... .all() was an out-of-line reduction of several instructions an
+  // element on the M7, a third of each solve's validation.
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      if (!(std::fabs(m.coeff(i, j)) <= tol::kMaxDataMagnitude)) return false;
+  return true;
 }
 
 // A bound: +-inf (absent) or finite within tol::kMaxDataMagnitude; not NaN.

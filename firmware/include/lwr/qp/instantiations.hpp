@@ -29,14 +29,24 @@ inline constexpr int kControllerMaxActiveSetSteps = 48;
 //                            rebuilds the working set every round: closed-loop runs of
 //                            the fault campaign with obstacle velocity noise spend up to
 //                            this budget in a tick, and less changes their behaviour, so
-//                            their bound is <= 320 000 (it does not fit half the tick).
+//                            their bound is <= 320 000 (it does not fit half the tick);
+//   kControllerWholeArmTickWork  the signed row with the whole-arm rows, whose link pairs
+//                            lengthen the rest of the tick: certified <= 160 000 a tick
+//                            with this smaller budget, of which the tracking solve may
+//                            spend all but kControllerWholeArmRetreatWork: the retreat of
+//                            a tick whose tracking QP is infeasible always has that much
+//                            (without the reserve, a walker at 2.5 m/s into the arm in the
+//                            whole-arm fault campaign got too little to retreat with).
 inline constexpr int kControllerTickWork = 96000;
 inline constexpr int kControllerConeTickWork = 250000;
-inline Settings controllerSettings(bool cone_variant = false) {
+inline constexpr int kControllerWholeArmTickWork = 92000;
+inline constexpr int kControllerWholeArmRetreatWork = 30000;
+inline Settings controllerSettings(bool cone_variant = false, bool whole_arm = false) {
   Settings s;
   s.max_multiplier_rounds = kControllerMultiplierRounds;
   s.max_iterations = kControllerMaxActiveSetSteps;
-  s.max_work = cone_variant ? kControllerConeTickWork : kControllerTickWork;
+  s.max_work = cone_variant ? kControllerConeTickWork
+                            : (whole_arm ? kControllerWholeArmTickWork : kControllerTickWork);
   return s;
 }
 
