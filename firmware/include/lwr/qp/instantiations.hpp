@@ -20,8 +20,8 @@ extern template SolveStatus solve<7, 8, 1, 7>(const Problem<7, 8, 1, 7>&, Worksp
 inline constexpr int kControllerMultiplierRounds = 6;
 inline constexpr int kControllerMaxActiveSetSteps = 48;
 // Work budget of a whole tick, both solves together, in priced Cortex-M7 instructions
-// (work_meter.hpp): the tracking solve may spend all of it, the retreat solve gets what the
-// tracking solve left (controller_select.cpp). With the fixed part of the tick this is the
+// (work_meter.hpp): the tracking solve may spend all of it (with the whole-arm rows, all but
+// a reserve), the retreat solve gets what the tracking solve left (controller_select.cpp). With the fixed part of the tick this is the
 // certified bound of docs/targets.md §4 ("Tick certificate"):
 //   kControllerTickWork      the paper's energy row (signed directional, the default) and
 //                            no energy row: certified <= 160 000 instructions a tick;
@@ -35,11 +35,12 @@ inline constexpr int kControllerMaxActiveSetSteps = 48;
 //                            with this smaller budget, of which the tracking solve may
 //                            spend all but kControllerWholeArmRetreatWork: the retreat of
 //                            a tick whose tracking QP is infeasible always has that much
-//                            (without the reserve, a walker at 2.5 m/s into the arm in the
-//                            whole-arm fault campaign got too little to retreat with).
+//                            (without it, the walkers at 2.5 m/s into the arm of the
+//                            whole-arm fault campaign got too little to retreat with, at
+//                            92 000 as at 78 000; with it all 270 runs meet their criteria).
 inline constexpr int kControllerTickWork = 96000;
 inline constexpr int kControllerConeTickWork = 250000;
-inline constexpr int kControllerWholeArmTickWork = 92000;
+inline constexpr int kControllerWholeArmTickWork = 90000;
 inline constexpr int kControllerWholeArmRetreatWork = 30000;
 inline Settings controllerSettings(bool cone_variant = false, bool whole_arm = false) {
   Settings s;
