@@ -21,8 +21,8 @@ inline constexpr int kControllerMultiplierRounds = 6;
 inline constexpr int kControllerMaxActiveSetSteps = 48;
 // Work budget of a whole tick, both solves together, in priced Cortex-M7 instructions
 // (work_meter.hpp): the tracking solve may spend all of it (with the whole-arm rows, all but
-// a reserve), the retreat solve gets what the tracking solve left (controller_select.cpp). With the fixed part of the tick this is the
-// certified bound of docs/targets.md §4 ("Tick certificate"):
+// a reserve), the retreat solve gets what the tracking solve left (controller_select.cpp). With the
+// fixed part of the tick this is the certified bound of docs/targets.md §4 ("Tick certificate"):
 //   kControllerTickWork      the paper's energy row (signed directional, the default) and
 //                            no energy row: certified <= 160 000 instructions a tick;
 //   kControllerConeTickWork  the point and arm cone variants, whose multiplier search
