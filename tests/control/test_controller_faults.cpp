@@ -402,4 +402,8 @@ TEST(ControllerConfigFaults, TickBudgetFollowsTheEnergyVariant) {
   ASSERT_EQ(ctrl.configure(cfg, traj), Status::kOk);
   EXPECT_EQ(ctrl.solverSettings().max_work, qp::kControllerWholeArmTickWork);
   EXPECT_LT(qp::kControllerWholeArmTickWork, qp::kControllerTickWork);
+  // The classes with a retreat reserve leave the tracking solve a positive budget.
+  EXPECT_EQ(qp::controllerRetreatReserveWork(false, false), 0);
+  EXPECT_LT(qp::controllerRetreatReserveWork(true, false), qp::kControllerConeTickWork);
+  EXPECT_LT(qp::controllerRetreatReserveWork(false, true), qp::kControllerWholeArmTickWork);
 }

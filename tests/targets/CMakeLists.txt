@@ -182,9 +182,9 @@ add_test(NAME target_replay_random
   COMMAND target_replay ${LWR_REPLAY_DIR}/random.bundle equivalence)
 if(LWR_PLATFORM STREQUAL "cortex_m7")
   # The tick certificate: every unit of every replayed solve within its price, the bound
-  # (measured fixed terms + the tick's work budget) <= 160 000 instructions for the signed
-  # energy row (with or without the whole-arm rows) and <= 320 000 for the cone variants,
-  # every replayed step within it.
+  # (measured fixed terms + the tick's work budget) <= 160 000 instructions for every
+  # budget class (the signed energy row with or without the whole-arm rows, the cone
+  # variants), every replayed step within it.
   add_test(NAME target_tick_certificate
     COMMAND target_replay ${LWR_REPLAY_DIR}/certificate.bundle certificate)
   set_tests_properties(target_tick_certificate PROPERTIES LABELS "targets;replay;budget"

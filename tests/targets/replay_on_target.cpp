@@ -20,9 +20,8 @@
 //     instructions; "equivalence" checks the outputs only; "certificate" (M7 image) also
 //     times every unit of work of every solve (work_probe_recorder.hpp), prints the terms
 //     of the certified tick bound and fails when a unit exceeds its price, a bound exceeds
-//     its limit (160 000 instructions for the signed energy row, with or without the
-//     whole-arm rows, 320 000 for the cones)
-//     or a step exceeds its bound.
+//     its limit (160 000 instructions for every class: the signed energy row with or
+//     without the whole-arm rows, and the cones) or a step exceeds its bound.
 // The M7 image reports instructions worst/median/p99 over all ticks (and over the binding
 // ticks and the ticks with 4 or more energy rows). Exit 77 = pack missing (CTest: skipped, or
 // failed when configured with CI=true).
@@ -401,13 +400,11 @@ int replayTrace(File f, const Args& a) {
 
 // The terms of the certified tick bound, term by term, and its checks (M7 image).
 [[maybe_unused]] void reportCertificate() {
-  // The cone variants are held to the step budget (their multiplier search does not fit
-  // half of the tick: docs/targets.md §4); the other two classes to half of it.
+  // Every class is held to half of the tick (docs/targets.md §4); the step budget stays
+  // the limit of any single replayed step.
   const char* names[tgt::kCertificateClasses] = {"row", "cone", "whole_arm"};
   const char* titles[tgt::kCertificateClasses] = {"signed energy row or none", "cone variants",
                                                   "signed energy row with the whole-arm rows"};
-  const std::uint64_t limits[tgt::kCertificateClasses] = {kCertifiedBoundLimit, kBudgetInstructions,
-                                                          kCertifiedBoundLimit};
   tgt::UnitMaxima units;  // both classes: the same solver code
   for (int cls = 0; cls < tgt::kCertificateClasses; ++cls) {
     // The whole-arm class runs the signed row's solves (same settings and code): their head,
@@ -452,7 +449,7 @@ int replayTrace(File f, const Args& a) {
     lwr::tt::print(" = ");
     lwr::tt::printUint(bound);
     lwr::tt::print(" (limit ");
-    lwr::tt::printUint(limits[cls]);
+    lwr::tt::printUint(kCertifiedBoundLimit);
     lwr::tt::print("); measured worst step ");
     lwr::tt::printUint(c.worst_step);
     lwr::tt::print(" over ");
@@ -490,7 +487,7 @@ int replayTrace(File f, const Args& a) {
     }
     LWR_TT_CHECK(c.max_solves_in_tick <= static_cast<std::uint64_t>(tgt::kMaxSolvesPerTick));
     LWR_TT_CHECK(c.max_tick_work <= tgt::tickWork(cls));
-    LWR_TT_CHECK(bound <= limits[cls]);
+    LWR_TT_CHECK(bound <= kCertifiedBoundLimit);
     LWR_TT_CHECK(c.worst_step <= bound);
   }
   printUnitTable(units);

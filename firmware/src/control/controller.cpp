@@ -44,9 +44,9 @@ Status Controller::configure(const ControllerConfig& cfg, const TrajectoryParams
   arm_bodies_ = makeArmBodies(model_, link_radius_m, tool);
   // The tick's work budget follows the energy variant and the whole-arm rows
   // (qp/instantiations.hpp; the cone variants refuse the rows).
-  qp_.settings.max_work =
-      qp::controllerSettings(isConeVariant(cfg.energy.variant), cfg.whole_arm.enabled).max_work;
-  qp_.retreat_reserve_work = cfg.whole_arm.enabled ? qp::kControllerWholeArmRetreatWork : 0;
+  const bool cone = isConeVariant(cfg.energy.variant);
+  qp_.settings.max_work = qp::controllerSettings(cone, cfg.whole_arm.enabled).max_work;
+  qp_.retreat_reserve_work = qp::controllerRetreatReserveWork(cone, cfg.whole_arm.enabled);
   configured_ = true;
   reset();
   return Status::kOk;

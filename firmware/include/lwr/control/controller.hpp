@@ -225,7 +225,7 @@ class Controller {
     QpWorkspace workspace{};
     qp::Settings settings = qp::controllerSettings();
     // Of settings.max_work, what the tracking solve leaves to the retreat in any case
-    // (configure: qp::kControllerWholeArmRetreatWork with the whole-arm rows, else 0).
+    // (configure: qp::controllerRetreatReserveWork).
     int retreat_reserve_work = 0;
     QpProblem retreat_problem{};
     QpSolution retreat_solution{};

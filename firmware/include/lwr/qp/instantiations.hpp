@@ -20,26 +20,26 @@ extern template SolveStatus solve<7, 8, 1, 7>(const Problem<7, 8, 1, 7>&, Worksp
 inline constexpr int kControllerMultiplierRounds = 6;
 inline constexpr int kControllerMaxActiveSetSteps = 48;
 // Work budget of a whole tick, both solves together, in priced Cortex-M7 instructions
-// (work_meter.hpp): the tracking solve may spend all of it (with the whole-arm rows, all but
-// a reserve), the retreat solve gets what the tracking solve left (controller_select.cpp). With the
-// fixed part of the tick this is the certified bound of docs/targets.md §4 ("Tick certificate"):
+// (work_meter.hpp): the tracking solve may spend all of it but the retreat's reserve, the
+// retreat solve gets what the tracking solve left (controller_select.cpp). With the fixed
+// part of the tick each is a certified bound of <= 160 000 instructions a tick, half the
+// 1 ms tick (docs/targets.md §4, "Tick certificate"):
 //   kControllerTickWork      the paper's energy row (signed directional, the default) and
-//                            no energy row: certified <= 160 000 instructions a tick;
+//                            no energy row; no reserve;
 //   kControllerConeTickWork  the point and arm cone variants, whose multiplier search
-//                            rebuilds the working set every round: closed-loop runs of
-//                            the fault campaign with obstacle velocity noise spend up to
-//                            this budget in a tick, and less changes their behaviour, so
-//                            their bound is <= 320 000 (it does not fit half the tick);
+//                            rebuilds the working set every round; the tracking solve
+//                            leaves kControllerConeRetreatWork to the retreat (without the
+//                            reserve the point cone's runs with 0.1 m/s obstacle velocity
+//                            noise of the fault campaign braked past the energy limit in
+//                            ticks whose tracking solve had spent the budget);
 //   kControllerWholeArmTickWork  the signed row with the whole-arm rows, whose link pairs
-//                            lengthen the rest of the tick: certified <= 160 000 a tick
-//                            with this smaller budget, of which the tracking solve may
-//                            spend all but kControllerWholeArmRetreatWork: the retreat of
-//                            a tick whose tracking QP is infeasible always has that much
-//                            (without it, the walkers at 2.5 m/s into the arm of the
-//                            whole-arm fault campaign got too little to retreat with, at
-//                            92 000 as at 78 000; with it all 270 runs meet their criteria).
+//                            lengthen the rest of the tick; the tracking solve leaves
+//                            kControllerWholeArmRetreatWork to the retreat (without it, the
+//                            walkers at 2.5 m/s into the arm of the whole-arm fault campaign
+//                            got too little to retreat with, at 92 000 as at 78 000).
 inline constexpr int kControllerTickWork = 96000;
-inline constexpr int kControllerConeTickWork = 250000;
+inline constexpr int kControllerConeTickWork = 100000;
+inline constexpr int kControllerConeRetreatWork = 15000;
 inline constexpr int kControllerWholeArmTickWork = 90000;
 inline constexpr int kControllerWholeArmRetreatWork = 30000;
 inline Settings controllerSettings(bool cone_variant = false, bool whole_arm = false) {
@@ -49,6 +49,11 @@ inline Settings controllerSettings(bool cone_variant = false, bool whole_arm = f
   s.max_work = cone_variant ? kControllerConeTickWork
                             : (whole_arm ? kControllerWholeArmTickWork : kControllerTickWork);
   return s;
+}
+// Of controllerSettings().max_work, what the tracking solve leaves to the retreat.
+inline constexpr int controllerRetreatReserveWork(bool cone_variant, bool whole_arm) {
+  return cone_variant ? kControllerConeRetreatWork
+                      : (whole_arm ? kControllerWholeArmRetreatWork : 0);
 }
 
 }  // namespace lwr::qp
