@@ -12,8 +12,12 @@
 // Prints, in microseconds, the per-tick minima's median, p90, p99, p99.9 and maximum for
 // warm and cold, the ratios max / median and cold / warm at each percentile, and the same
 // over the ticks where the energy constraint binds and over the ticks with 4 or more energy
-// rows in the QP (the tool's and the links': the whole-arm rows of scenario F). Timings are
-// reported, never pass/fail (docs/targets.md §4 "Host tick timing").
+// rows in the QP (the tool's and the links': the whole-arm rows of scenario F). Two more
+// rows time the tracking solve alone (qp::solve on the tick's QP from the workspace the
+// previous tick left, with the tick's work budget less the retreat's reserve), warm, over
+// the ticks that solved a QP and the binding ones; its solution must equal the controller's
+// bit for bit. A last line counts the tracking solves by rounds (the cones' evaluations
+// x(nu)). Timings are reported, never pass/fail (docs/targets.md §4 "Host tick timing").
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -24,6 +28,7 @@
 
 #include "lwr/cli/numbers.hpp"
 #include "lwr/control/controller.hpp"
+#include "lwr/qp/instantiations.hpp"
 #include "pack_file.hpp"
 #include "replay_format.hpp"
 
@@ -78,7 +83,9 @@ int parseOptions(int argc, char** argv, Options& o) {
 struct TickTimes {
   std::vector<double> warm_us, cold_us, warm_binding_us, cold_binding_us;
   std::vector<double> warm_four_row_us, cold_four_row_us;  // >= 4 energy rows in the QP
-  long torque_mismatches = 0;  // a timed copy or the advancing run differs
+  std::vector<double> solve_us, solve_binding_us;          // the tracking solve alone, warm
+  long solves_by_rounds[8] = {};  // tracking solves by evaluations / rounds (7: 7 or more)
+  long torque_mismatches = 0;     // a timed copy or the advancing run differs
 };
 
 // Minimum over `repeats` runs of the tick on copies of `before` (warm start on or off);
@@ -97,6 +104,25 @@ double minTickTime(const Controller& before, const tgt::ReplayTick& tick, bool w
     const auto t1 = std::chrono::steady_clock::now();
     best = std::min(best, std::chrono::duration<double, std::micro>(t1 - t0).count());
     if (warm && !(cmd.tau_Nm.array() == expected.array()).all()) same = false;
+  }
+  return best;
+}
+
+// Minimum over `repeats` solves of the controller's last tracking QP from `before` (the
+// workspace the previous tick left); false in `same` if a solution differs from the
+// controller's.
+double minSolveTime(const Controller& ctrl, const lwr::control::QpWorkspace& before,
+                    const lwr::qp::Settings& st, int repeats, bool& same) {
+  double best = 1e300;
+  for (int r = 0; r < repeats; ++r) {
+    static lwr::control::QpWorkspace ws;
+    static lwr::control::QpSolution sol;
+    ws = before;
+    const auto t0 = std::chrono::steady_clock::now();
+    (void)lwr::qp::solve(ctrl.lastProblem(), ws, sol, st);
+    const auto t1 = std::chrono::steady_clock::now();
+    best = std::min(best, std::chrono::duration<double, std::micro>(t1 - t0).count());
+    if (!(sol.x.array() == ctrl.lastSolution().x.array()).all()) same = false;
   }
   return best;
 }
@@ -124,6 +150,16 @@ void printRow(const char* name, const std::vector<double>& warm, const std::vect
   std::printf("\n");
 }
 
+// The tracking solve alone: warm only (the cold solve would need the controller's own
+// reset of the warm start).
+void printSolveRow(const char* name, const std::vector<double>& us) {
+  const double ps[5] = {0.5, 0.9, 0.99, 0.999, 1.0};
+  std::printf("%-16s %7zu", name, us.size());
+  for (double p : ps) std::printf(" %8.2f", percentile(us, p));
+  const double m = percentile(us, 0.5);
+  std::printf(" | max/median %.2f\n", m > 0 ? percentile(us, 1.0) / m : 0.0);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -142,6 +178,14 @@ int main(int argc, char** argv) {
   }
   const std::size_t n =
       o.ticks < 0 ? pack.ticks() : std::min(pack.ticks(), static_cast<std::size_t>(o.ticks));
+  // The tracking solve's settings: the tick's budget less the retreat's reserve
+  // (controller_select.cpp).
+  lwr::qp::Settings solve_settings = ctrl.solverSettings();
+  solve_settings.max_work = std::max(
+      0, solve_settings.max_work -
+             lwr::qp::controllerRetreatReserveWork(
+                 lwr::control::isConeVariant(pack.cfg.energy.variant), pack.cfg.whole_arm.enabled));
+  static lwr::control::QpWorkspace ws_before;
   TickTimes t;
   for (std::size_t k = 0; k < n; ++k) {
     tgt::ReplayTick tick;
@@ -151,9 +195,16 @@ int main(int argc, char** argv) {
     const double cold = minTickTime(ctrl, tick, false, o.repeats, tick.tau_Nm, same);
     lwr::hal::TorqueCommandMsg cmd;
     lwr::control::StepReport report;
+    ws_before = ctrl.lastWorkspace();
     ctrl.step(tick.js, tick.ob, tick.now_s, cmd, report);
     same = same && (cmd.tau_Nm.array() == tick.tau_Nm.array()).all() &&
            cmd.status_word == tick.status_word && cmd.fault_flags == tick.fault_flags;
+    if (report.qp_solved) {
+      const double solve = minSolveTime(ctrl, ws_before, solve_settings, o.repeats, same);
+      t.solve_us.push_back(solve);
+      if (report.constraint_binding) t.solve_binding_us.push_back(solve);
+      ++t.solves_by_rounds[std::clamp(ctrl.lastSolution().outer_iterations, 0, 7)];
+    }
     if (!same) ++t.torque_mismatches;
     t.warm_us.push_back(warm);
     t.cold_us.push_back(cold);
@@ -172,6 +223,10 @@ int main(int argc, char** argv) {
   printRow("all", t.warm_us, t.cold_us);
   printRow("binding", t.warm_binding_us, t.cold_binding_us);
   printRow(">=4 energy rows", t.warm_four_row_us, t.cold_four_row_us);
-  std::printf("ticks that differ from the pack: %ld\n", t.torque_mismatches);
+  printSolveRow("solve alone", t.solve_us);
+  printSolveRow("solve, binding", t.solve_binding_us);
+  std::printf("tracking solves by rounds (x(nu) evaluations or SQP rounds), 0..7+:");
+  for (const long c : t.solves_by_rounds) std::printf(" %ld", c);
+  std::printf("\nticks that differ from the pack: %ld\n", t.torque_mismatches);
   return t.torque_mismatches == 0 ? 0 : 1;
 }

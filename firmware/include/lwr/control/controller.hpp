@@ -165,6 +165,9 @@ class Controller {
   // The QP of the last tick in which it was assembled (for dumps / offline replay).
   const QpProblem& lastProblem() const { return qp_.problem; }
   const QpSolution& lastSolution() const { return qp_.solution; }
+  // The tracking solver's workspace as the last solve left it: the next tick's warm start
+  // (for offline timing of the solve alone, tests/targets/replay_tick_timing.cpp).
+  const QpWorkspace& lastWorkspace() const { return qp_.workspace; }
   const Mat7<double>& lastMinv() const { return mass_inverse_.Minv; }
   // Error bound of this tick's joint-velocity estimate (zero with the estimator off).
   const Vec7<double>& velocityErrorBound() const { return velocity_.error_bound_rad_s; }
