@@ -43,10 +43,11 @@ TEST(ArmBodies, LinkCapsulesJoinSuccessiveJointOriginsAndTheToolIsTheEndEffector
 }
 
 // Brute force, independent of obstacle_geometry.hpp: the distance between the sampled
-// robot core segment and the sampled obstacle (its core for sphere and capsule, whose
-// surfaces are their cores swept by the radius; its surface grid for a box), minus the
-// radii. Samples lie on the sets, so the result is never below the true distance; it
-// exceeds it by at most `resolution_m` (half the spacing of each sampling).
+// robot core segment and the obstacle (its sampled core for sphere and capsule, whose
+// surfaces are their cores swept by the radius; for a box the exact distance of each
+// sample to the solid box), minus the radii. Samples lie on the sets, so the result is
+// never below the true distance; it exceeds it by at most `resolution_m` (half the
+// spacing of each sampling).
 struct BruteForce {
   double d_m = 0.0;
   double resolution_m = 0.0;
@@ -54,7 +55,7 @@ struct BruteForce {
 };
 
 BruteForce bruteForceDistance(const CapsuleGeom& r, const ObstaclePrimitive& o) {
-  constexpr int kSegment = 400, kFace = 61;
+  constexpr int kSegment = 400;
   BruteForce out;
   double best = 1e300;
   const double seg_step = (r.b - r.a).norm() / kSegment;
@@ -74,26 +75,17 @@ BruteForce bruteForceDistance(const CapsuleGeom& r, const ObstaclePrimitive& o) 
         0.5 * seg_step + (cap ? 0.5 * (o.segment_end_m - o.position_m).norm() / kSegment : 0.0);
     return out;
   }
+  // A box is axis-aligned in the base frame: the exact distance of a point outside it to
+  // the solid box is the norm of its excess over the half extents, axis by axis, so only
+  // the robot's segment is sampled.
   const Vec3<double>& h = o.half_extents_m;
-  double spacing2 = 0.0;
-  for (int axis = 0; axis < 3; ++axis) {
-    const int u = (axis + 1) % 3, w = (axis + 2) % 3;
-    spacing2 = std::fmax(
-        spacing2, std::pow(2.0 * h(u) / (kFace - 1), 2) + std::pow(2.0 * h(w) / (kFace - 1), 2));
-    for (double side : {-1.0, 1.0})
-      for (int a = 0; a < kFace; ++a)
-        for (int b = 0; b < kFace; ++b) {
-          Vec3<double> y = o.position_m;
-          y(axis) += side * h(axis);
-          y(u) += (-1.0 + 2.0 * a / (kFace - 1)) * h(u);
-          y(w) += (-1.0 + 2.0 * b / (kFace - 1)) * h(w);
-          for (int i = 0; i <= kSegment; ++i) best = std::fmin(best, (segPoint(i) - y).norm());
-        }
+  for (int i = 0; i <= kSegment; ++i) {
+    const Vec3<double> excess = (segPoint(i) - o.position_m).cwiseAbs() - h;
+    if (excess.maxCoeff() < 0.0) out.core_inside_box = true;
+    best = std::fmin(best, excess.cwiseMax(0.0).norm());
   }
-  for (int i = 0; i <= kSegment; ++i)
-    if (((segPoint(i) - o.position_m).cwiseAbs() - h).maxCoeff() < 0.0) out.core_inside_box = true;
   out.d_m = best - r.radius_m;
-  out.resolution_m = 0.5 * seg_step + 0.5 * std::sqrt(spacing2);
+  out.resolution_m = 0.5 * seg_step;
   return out;
 }
 
@@ -129,7 +121,7 @@ TEST(ArmPairGeometry, ClosestPointsOfEveryBodyAgainstEveryShapeMatchBruteForce) 
   static OnePrimitiveScene sc;  // large: static storage
   for (int shape = 0; shape < 3; ++shape)
     for (int k = 0; k < kNumArmBodies; ++k)
-      for (int trial = 0; trial < (shape == 2 ? 2 : 4); ++trial) {  // the box's grid: slow
+      for (int trial = 0; trial < 4; ++trial) {
         ASSERT_TRUE(sc.make(rng, k, test::shapeNumber(shape)));
         for (int body = 0; body < kNumArmBodies; ++body) {
           const ArmPairTerm& t = sc.terms.pair[static_cast<std::size_t>(armPairIndex(body, 0))];
