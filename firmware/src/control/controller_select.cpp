@@ -65,9 +65,7 @@ bool rowActive(const QpProblem& p, double ax, int r, double rel) {
 
 SolveTrace Controller::solveTrackingQp(std::uint32_t& faults) {
   SolveTrace s;
-  qp::Settings st = qp_.settings;
-  if (st.max_work >= 0) st.max_work = std::max(0, st.max_work - qp_.retreat_reserve_work);
-  s.status = qp::solve(qp_.problem, qp_.workspace, qp_.solution, st);
+  s.status = qp::solve(qp_.problem, qp_.workspace, qp_.solution, trackingSolveSettings());
   s.solved = true;
   s.iterations = qp_.solution.iterations;
   s.work = qp_.solution.work;

@@ -10,6 +10,7 @@
 // and fault semantics: docs/controller.md.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 
@@ -173,6 +174,13 @@ class Controller {
   const Vec7<double>& velocityErrorBound() const { return velocity_.error_bound_rad_s; }
   const Vec7<double>& velocityEstimate() const { return velocity_.qd_rad_s; }
   qp::Settings& solverSettings() { return qp_.settings; }
+  // The settings of the tracking solve: solverSettings() with the tick's work budget less
+  // what it leaves to the retreat (qp::controllerRetreatReserveWork).
+  qp::Settings trackingSolveSettings() const {
+    qp::Settings st = qp_.settings;
+    if (st.max_work >= 0) st.max_work = std::max(0, st.max_work - qp_.retreat_reserve_work);
+    return st;
+  }
   // The QP of the last assembled tick in the solver tool's replay format
   // (docs/qp_file_format.md) into a caller buffer; returns characters written, 0 if
   // the buffer is too small. Size: kQpDumpCapacity.
