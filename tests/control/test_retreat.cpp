@@ -14,6 +14,7 @@
 //  (c) the torque is finite, and non-finite obstacle data never produces a non-finite one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -235,6 +236,82 @@ TEST_F(Retreat, NonFiniteAndHugeObstacleDataNeverGiveANonFiniteTorque) {
     ASSERT_TRUE(withinLimits(cmd.tau_Nm, cfg)) << k;
     EXPECT_TRUE(std::isfinite(rep.retreat_accel_m_s2)) << k;
     EXPECT_TRUE(std::isfinite(rep.retreat_accel_max_m_s2)) << k;
+  }
+}
+
+// The most expensive unit the work meter charges (qp/work_meter.hpp).
+int maxUnitPrice() {
+  int m = 0;
+  for (int u = 0; u < qp::kNumWorkUnits; ++u)
+    for (int size = 0; size < qp::price::kSizes; ++size)
+      m = std::max(m, qp::price::of(static_cast<qp::WorkUnit>(u), size));
+  return m;
+}
+
+// The tracking solve stops at its cap, the tick's budget less the retreat's reserve
+// (qp::controllerRetreatReserveWork, docs/targets.md §4 "Tick certificate"). With the tick's
+// budget cut to the reserve alone the tracking solve can pay for nothing; the retreat still
+// runs on the reserve, and where it does not finish (its point not accepted while the same
+// tick may retreat with the full budget) it has spent all of the reserve but less than
+// one unit: it stopped for want of budget, nothing else. The command is finite and within the
+// limits in every case. How many retreats finish within the reserve is printed, not asserted: the
+// reserve is a floor the tracking solve cannot take, chosen in the fault campaign (docs/targets.md
+// §4), not the worst retreat. For both classes with a reserve: the cones, and the signed row with
+// the whole-arm rows.
+TEST_F(Retreat, TrackingSolveAtItsCapLeavesTheRetreatItsReserve) {
+  struct Class {
+    EnergyVariant variant;
+    bool whole_arm;
+  };
+  const int max_unit = maxUnitPrice();
+  for (const Class k : {Class{EnergyVariant::kPointKineticCone, false},
+                        Class{EnergyVariant::kArmKineticCone, false},
+                        Class{EnergyVariant::kSignedDirectional, true}}) {
+    cfg.energy.variant = k.variant;
+    cfg.whole_arm.enabled = k.whole_arm;
+    const int reserve = qp::controllerRetreatReserveWork(
+        k.variant != EnergyVariant::kSignedDirectional, k.whole_arm);
+    ASSERT_GT(reserve, max_unit);
+    std::mt19937 rng(20261225);
+    int ran = 0, finished = 0, out_of_reserve = 0, full_budget_retreats = 0;
+    for (int tried = 0; tried < 1500; ++tried) {
+      const Case c = randomCase(rng);
+      static Controller full, capped;  // static: a Controller is large
+      StepReport rep_full, rep_capped;
+      hal::TorqueCommandMsg cmd_full, cmd_capped;
+      stepCase(c, full, rep_full, cmd_full);
+      Plant plant;
+      plant.q = c.q;
+      plant.qd = c.qd;
+      const Pose<double> p0 = plant.eePose();
+      ASSERT_EQ(capped.configure(cfg, squareCycle(p0)), Status::kOk);
+      capped.solverSettings().max_work = reserve;
+      ASSERT_EQ(capped.trackingSolveSettings().max_work, 0);
+      hal::ObstacleMsg ob = sphereObstacle(p0.p + (c.d_m + 0.1 + cfg.ee_radius_m) * c.n, 0.1, 0.0);
+      ob.has_velocity = true;
+      ob.velocity_m_s = -c.speed_m_s * c.n;
+      capped.step(plant.measure(), ob, 0.0, cmd_capped, rep_capped);
+      ASSERT_TRUE(lwr::allFinite(cmd_capped.tau_Nm)) << tried;
+      ASSERT_TRUE(withinLimits(cmd_capped.tau_Nm, cfg)) << tried;
+      EXPECT_LE(rep_capped.solver_work, reserve) << tried;
+      if (rep_capped.solver_work == 0) continue;  // no retreat ran (the tracking solve paid 0)
+      ++ran;
+      EXPECT_NE(rep_capped.faults & kTickBudgetExhausted, 0u) << tried;
+      if (rep_capped.retreat_solved) {
+        ++finished;
+        EXPECT_EQ(rep_capped.mode, Mode::kRetreat) << tried;
+      } else {
+        ++out_of_reserve;
+        EXPECT_GT(rep_capped.solver_work, reserve - max_unit) << "case " << tried;
+        if (rep_full.retreat_solved) ++full_budget_retreats;
+      }
+    }
+    std::printf(
+        "%s%s: reserve %d, %d retreats ran on it, %d finished, %d ran out of it (in %d of these "
+        "ticks the full budget retreats)\n",
+        toString(k.variant), k.whole_arm ? " + whole-arm rows" : "", reserve, ran, finished,
+        out_of_reserve, full_budget_retreats);
+    EXPECT_GE(ran, 50) << toString(k.variant);
   }
 }
 
