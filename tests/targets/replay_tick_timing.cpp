@@ -1,5 +1,5 @@
-// replay_tick_timing PACK [--repeats R] [--ticks N]: host timing of every tick of a
-// closed-loop replay pack (C or E, recorded by the host tests), warm and cold.
+// replay_tick_timing PACK [--reference PACK] [--repeats R] [--ticks N]: host timing of every
+// tick of a closed-loop replay pack (C or E, recorded by the host tests), warm and cold.
 //
 // Each tick is timed on copies of the controller as it stood before the tick: R runs with
 // the solver's warm start (as the controller runs) and R with it off (the same tick solved
@@ -17,7 +17,10 @@
 // previous tick left, with the tick's work budget less the retreat's reserve), warm, over
 // the ticks that solved a QP and the binding ones; its solution must equal the controller's
 // bit for bit. A last line counts the tracking solves by rounds (the cones' evaluations
-// x(nu)). Timings are reported, never pass/fail (docs/targets.md §4 "Host tick timing").
+// x(nu)). With --reference, a second pack is timed in the same process, its ticks in turn
+// with the first pack's, and the ratios of the two packs' percentiles close the output (a
+// ratio between two processes would carry the machine's drift between them). Timings are
+// reported, never pass/fail (docs/targets.md §4 "Host tick timing").
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -39,6 +42,7 @@ using lwr::control::Controller;
 
 struct Options {
   const char* pack = nullptr;
+  const char* reference = nullptr;  // --reference: a second pack timed in the same process
   int repeats = 7;
   long ticks = -1;  // all
 };
@@ -46,7 +50,7 @@ struct Options {
 // 0: parsed; 2: usage error (printed).
 int parseOptions(int argc, char** argv, Options& o) {
   const char* usage =
-      "usage: replay_tick_timing PACK [--repeats R (1..1000, default 7)] "
+      "usage: replay_tick_timing PACK [--reference PACK] [--repeats R (1..1000, default 7)] "
       "[--ticks N (first N ticks, default all)]\n";
   for (int i = 1; i < argc; ++i) {
     const bool repeats = std::strcmp(argv[i], "--repeats") == 0;
@@ -65,6 +69,8 @@ int parseOptions(int argc, char** argv, Options& o) {
       if (repeats) o.repeats = static_cast<int>(v);
       if (ticks) o.ticks = v;
       ++i;
+    } else if (std::strcmp(argv[i], "--reference") == 0 && i + 1 < argc) {
+      o.reference = argv[++i];
     } else if (argv[i][0] != '-' && o.pack == nullptr) {
       o.pack = argv[i];
     } else {
@@ -160,64 +166,67 @@ void printSolveRow(const char* name, const std::vector<double>& us) {
   std::printf(" | max/median %.2f\n", m > 0 ? percentile(us, 1.0) / m : 0.0);
 }
 
-}  // namespace
+// One pack's replay: the pack, the controller advancing through it and what was timed.
+struct PackRun {
+  const char* path = nullptr;
+  tgt::PackFile pack;
+  Controller ctrl;
+  lwr::control::QpWorkspace ws_before;
+  TickTimes t;
+};
 
-int main(int argc, char** argv) {
-  Options o;
-  if (const int rc = parseOptions(argc, argv, o); rc != 0) return rc;
-  static tgt::PackFile pack;
+// Reads the pack and configures its controller; 0, or the exit code (message printed).
+int openRun(const char* path, PackRun& r) {
+  r.path = path;
   std::string err;
-  if (const int rc = tgt::readPackFile(o.pack, pack, err); rc != 0) {
+  if (const int rc = tgt::readPackFile(path, r.pack, err); rc != 0) {
     std::fprintf(stderr, "replay_tick_timing: %s\n", err.c_str());
     return rc;
   }
-  static Controller ctrl;
-  if (!lwr::ok(ctrl.configure(pack.cfg, pack.traj))) {
-    std::fprintf(stderr, "replay_tick_timing: the pack's configuration is refused\n");
+  if (!lwr::ok(r.ctrl.configure(r.pack.cfg, r.pack.traj))) {
+    std::fprintf(stderr, "replay_tick_timing: %s: the pack's configuration is refused\n", path);
     return 1;
   }
-  const std::size_t n =
-      o.ticks < 0 ? pack.ticks() : std::min(pack.ticks(), static_cast<std::size_t>(o.ticks));
-  // The tracking solve's settings: the tick's budget less the retreat's reserve
-  // (controller_select.cpp).
-  lwr::qp::Settings solve_settings = ctrl.solverSettings();
-  solve_settings.max_work = std::max(
-      0, solve_settings.max_work -
-             lwr::qp::controllerRetreatReserveWork(
-                 lwr::control::isConeVariant(pack.cfg.energy.variant), pack.cfg.whole_arm.enabled));
-  static lwr::control::QpWorkspace ws_before;
-  TickTimes t;
-  for (std::size_t k = 0; k < n; ++k) {
-    tgt::ReplayTick tick;
-    tgt::decodeTick(&pack.records[k * tgt::kReplayFields], tick);
-    bool same = true;
-    const double warm = minTickTime(ctrl, tick, true, o.repeats, tick.tau_Nm, same);
-    const double cold = minTickTime(ctrl, tick, false, o.repeats, tick.tau_Nm, same);
-    lwr::hal::TorqueCommandMsg cmd;
-    lwr::control::StepReport report;
-    ws_before = ctrl.lastWorkspace();
-    ctrl.step(tick.js, tick.ob, tick.now_s, cmd, report);
-    same = same && (cmd.tau_Nm.array() == tick.tau_Nm.array()).all() &&
-           cmd.status_word == tick.status_word && cmd.fault_flags == tick.fault_flags;
-    if (report.qp_solved) {
-      const double solve = minSolveTime(ctrl, ws_before, solve_settings, o.repeats, same);
-      t.solve_us.push_back(solve);
-      if (report.constraint_binding) t.solve_binding_us.push_back(solve);
-      ++t.solves_by_rounds[std::clamp(ctrl.lastSolution().outer_iterations, 0, 7)];
-    }
-    if (!same) ++t.torque_mismatches;
-    t.warm_us.push_back(warm);
-    t.cold_us.push_back(cold);
-    if (report.constraint_binding) {
-      t.warm_binding_us.push_back(warm);
-      t.cold_binding_us.push_back(cold);
-    }
-    if ((report.constraint_applies ? 1 : 0) + report.arm_rows >= 4) {
-      t.warm_four_row_us.push_back(warm);
-      t.cold_four_row_us.push_back(cold);
-    }
+  return 0;
+}
+
+// Times tick k of the run (warm, cold, the tracking solve alone) and advances it.
+void timeTick(PackRun& r, std::size_t k, int repeats) {
+  TickTimes& t = r.t;
+  tgt::ReplayTick tick;
+  tgt::decodeTick(&r.pack.records[k * tgt::kReplayFields], tick);
+  bool same = true;
+  const double warm = minTickTime(r.ctrl, tick, true, repeats, tick.tau_Nm, same);
+  const double cold = minTickTime(r.ctrl, tick, false, repeats, tick.tau_Nm, same);
+  lwr::hal::TorqueCommandMsg cmd;
+  lwr::control::StepReport report;
+  r.ws_before = r.ctrl.lastWorkspace();
+  r.ctrl.step(tick.js, tick.ob, tick.now_s, cmd, report);
+  same = same && (cmd.tau_Nm.array() == tick.tau_Nm.array()).all() &&
+         cmd.status_word == tick.status_word && cmd.fault_flags == tick.fault_flags;
+  if (report.qp_solved) {
+    const double solve =
+        minSolveTime(r.ctrl, r.ws_before, r.ctrl.trackingSolveSettings(), repeats, same);
+    t.solve_us.push_back(solve);
+    if (report.constraint_binding) t.solve_binding_us.push_back(solve);
+    ++t.solves_by_rounds[std::clamp(r.ctrl.lastSolution().outer_iterations, 0, 7)];
   }
-  std::printf("%s: %zu ticks, minimum of %d runs per tick, microseconds\n", o.pack, n, o.repeats);
+  if (!same) ++t.torque_mismatches;
+  t.warm_us.push_back(warm);
+  t.cold_us.push_back(cold);
+  if (report.constraint_binding) {
+    t.warm_binding_us.push_back(warm);
+    t.cold_binding_us.push_back(cold);
+  }
+  if ((report.constraint_applies ? 1 : 0) + report.arm_rows >= 4) {
+    t.warm_four_row_us.push_back(warm);
+    t.cold_four_row_us.push_back(cold);
+  }
+}
+
+void printRun(const PackRun& r, std::size_t n, int repeats) {
+  const TickTimes& t = r.t;
+  std::printf("%s: %zu ticks, minimum of %d runs per tick, microseconds\n", r.path, n, repeats);
   std::printf("%-16s %7s %8s %8s %8s %8s %8s\n", "ticks", "n", "median", "p90", "p99", "p99.9",
               "max");
   printRow("all", t.warm_us, t.cold_us);
@@ -228,5 +237,51 @@ int main(int argc, char** argv) {
   std::printf("tracking solves by rounds (x(nu) evaluations or SQP rounds), 0..7+:");
   for (const long c : t.solves_by_rounds) std::printf(" %ld", c);
   std::printf("\nticks that differ from the pack: %ld\n", t.torque_mismatches);
-  return t.torque_mismatches == 0 ? 0 : 1;
+}
+
+// The pack's percentiles over the reference's, row by row (both timed in this process,
+// tick by tick in turn, so that the machine's drift between processes does not enter).
+void printRatioRow(const char* name, const std::vector<double>& a, const std::vector<double>& b) {
+  const double ps[5] = {0.5, 0.9, 0.99, 0.999, 1.0};
+  std::printf("%-16s", name);
+  for (double p : ps) {
+    const double ref = percentile(b, p);
+    std::printf(" %8.2f", ref > 0 ? percentile(a, p) / ref : 0.0);
+  }
+  std::printf("\n");
+}
+
+void printRatios(const PackRun& a, const PackRun& ref) {
+  std::printf("\n%s over the reference %s (same process), ratio of each percentile:\n", a.path,
+              ref.path);
+  std::printf("%-16s %8s %8s %8s %8s %8s\n", "ticks", "median", "p90", "p99", "p99.9", "max");
+  printRatioRow("tick, warm", a.t.warm_us, ref.t.warm_us);
+  printRatioRow("solve alone", a.t.solve_us, ref.t.solve_us);
+  printRatioRow("solve, binding", a.t.solve_binding_us, ref.t.solve_binding_us);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (const int rc = parseOptions(argc, argv, o); rc != 0) return rc;
+  static PackRun runs[2];  // the pack and the reference (large: static storage)
+  const int n_runs = o.reference != nullptr ? 2 : 1;
+  for (int i = 0; i < n_runs; ++i) {
+    if (const int rc = openRun(i == 0 ? o.pack : o.reference, runs[i]); rc != 0) return rc;
+  }
+  std::size_t n = runs[0].pack.ticks();
+  if (n_runs == 2) n = std::min(n, runs[1].pack.ticks());
+  if (o.ticks >= 0) n = std::min(n, static_cast<std::size_t>(o.ticks));
+  for (std::size_t k = 0; k < n; ++k) {
+    for (int i = 0; i < n_runs; ++i) timeTick(runs[i], k, o.repeats);
+  }
+  long mismatches = 0;
+  for (int i = 0; i < n_runs; ++i) {
+    if (i > 0) std::printf("\n");
+    printRun(runs[i], n, o.repeats);
+    mismatches += runs[i].t.torque_mismatches;
+  }
+  if (n_runs == 2) printRatios(runs[0], runs[1]);
+  return mismatches == 0 ? 0 : 1;
 }
