@@ -80,13 +80,16 @@ class Retreat : public ::testing::Test {
     ASSERT_TRUE(cfg.retreat_when_infeasible);  // the default (docs/controller.md)
   }
 
-  // One controller tick from a fresh start at the case's state.
-  void stepCase(const Case& c, Controller& ctrl, StepReport& rep, hal::TorqueCommandMsg& cmd) {
+  // One controller tick from a fresh start at the case's state; max_work >= 0 replaces the
+  // tick's work budget configure() set (-1: keep it).
+  void stepCase(const Case& c, Controller& ctrl, StepReport& rep, hal::TorqueCommandMsg& cmd,
+                int max_work = -1) {
     Plant plant;
     plant.q = c.q;
     plant.qd = c.qd;
     const Pose<double> p0 = plant.eePose();
     ASSERT_EQ(ctrl.configure(cfg, squareCycle(p0)), Status::kOk);
+    if (max_work >= 0) ctrl.solverSettings().max_work = max_work;
     const double r = 0.1;
     // Sphere surface at distance d from the EE capsule's axis point (capsule radius 0.06).
     const Vec3<double> centre = p0.p + (c.d_m + r + cfg.ee_radius_m) * c.n;
@@ -280,17 +283,8 @@ TEST_F(Retreat, TrackingSolveAtItsCapLeavesTheRetreatItsReserve) {
       StepReport rep_full, rep_capped;
       hal::TorqueCommandMsg cmd_full, cmd_capped;
       stepCase(c, full, rep_full, cmd_full);
-      Plant plant;
-      plant.q = c.q;
-      plant.qd = c.qd;
-      const Pose<double> p0 = plant.eePose();
-      ASSERT_EQ(capped.configure(cfg, squareCycle(p0)), Status::kOk);
-      capped.solverSettings().max_work = reserve;
+      stepCase(c, capped, rep_capped, cmd_capped, reserve);
       ASSERT_EQ(capped.trackingSolveSettings().max_work, 0);
-      hal::ObstacleMsg ob = sphereObstacle(p0.p + (c.d_m + 0.1 + cfg.ee_radius_m) * c.n, 0.1, 0.0);
-      ob.has_velocity = true;
-      ob.velocity_m_s = -c.speed_m_s * c.n;
-      capped.step(plant.measure(), ob, 0.0, cmd_capped, rep_capped);
       ASSERT_TRUE(lwr::allFinite(cmd_capped.tau_Nm)) << tried;
       ASSERT_TRUE(withinLimits(cmd_capped.tau_Nm, cfg)) << tried;
       EXPECT_LE(rep_capped.solver_work, reserve) << tried;
